@@ -1,0 +1,122 @@
+//! Progress of a run: a bar with simulated time, steps per second and ETA on a terminal, plain
+//! periodic lines otherwise (logs, CI).
+
+use geosph_sph::observer::{Observer, ObserverError, StepView};
+use geosph_sph::stage::Stage;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::IsTerminal;
+use std::time::{Duration, Instant};
+
+/// Formats seconds as `1h 02m`, `3m 05s` or `12.3 s`.
+pub fn format_duration(s: f64) -> String {
+    if !s.is_finite() {
+        return "unknown".into();
+    }
+    let total = s.round() as u64;
+    if s >= 3600.0 {
+        format!("{}h {:02}m", total / 3600, (total % 3600) / 60)
+    } else if s >= 60.0 {
+        format!("{}m {:02}s", total / 60, total % 60)
+    } else {
+        format!("{s:.1} s")
+    }
+}
+
+/// The progress observer.
+pub struct Progress {
+    bar: Option<ProgressBar>,
+    quiet: bool,
+    /// Simulated time at the start of each stage if every stage ran its full duration.
+    stage_offsets: Vec<f64>,
+    total: f64,
+    names: Vec<String>,
+    start: Instant,
+    last_line: Instant,
+    last_fraction: f64,
+}
+
+const TICKS: u64 = 10_000;
+
+impl Progress {
+    /// Progress over `stages`; `quiet` silences everything.
+    pub fn new(stages: &[Stage], quiet: bool) -> Self {
+        let mut offsets = Vec::new();
+        let mut t = 0.0;
+        for s in stages {
+            offsets.push(t);
+            t += s.duration;
+        }
+        let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
+            let bar = ProgressBar::with_draw_target(Some(TICKS), ProgressDrawTarget::stderr());
+            bar.set_style(
+                ProgressStyle::with_template("{bar:30.cyan/blue} {percent:>3}% {msg}")
+                    .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            );
+            bar
+        });
+        Progress {
+            bar,
+            quiet,
+            stage_offsets: offsets,
+            total: t,
+            names: stages.iter().map(|s| s.name.clone()).collect(),
+            start: Instant::now(),
+            last_line: Instant::now(),
+            last_fraction: 0.0,
+        }
+    }
+
+    /// Clears the bar.
+    pub fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+    }
+}
+
+impl Observer for Progress {
+    fn observe(&mut self, view: &StepView<'_>) -> Result<(), ObserverError> {
+        if self.quiet {
+            return Ok(());
+        }
+        // Refresh at most every 1000 steps' worth of checks to keep this off the hot path.
+        if view.step % 50 != 0 && !view.last_in_stage {
+            return Ok(());
+        }
+        let done = self.stage_offsets[view.stage] + view.stage_time;
+        let fraction = (done / self.total).clamp(0.0, 1.0);
+        let elapsed = self.start.elapsed().as_secs_f64();
+        let rate = view.step as f64 / elapsed.max(1e-9);
+        let eta = if fraction > 0.0 {
+            elapsed * (1.0 - fraction) / fraction
+        } else {
+            f64::INFINITY
+        };
+        let msg = format!(
+            "stage `{}` t = {:.3} s, step {}, dt {:.2e} s, {:.0} steps/s, ETA {} (at most)",
+            self.names[view.stage],
+            view.time,
+            view.step,
+            view.dt,
+            rate,
+            format_duration(eta)
+        );
+        match &self.bar {
+            Some(b) => {
+                b.set_position((fraction * TICKS as f64) as u64);
+                b.set_message(msg);
+            }
+            None => {
+                if self.last_line.elapsed() >= Duration::from_secs(10)
+                    || fraction - self.last_fraction >= 0.1
+                    || view.last_in_stage
+                {
+                    eprintln!("[{:>5.1}%] {msg}", 100.0 * fraction);
+                    self.last_line = Instant::now();
+                    self.last_fraction = fraction;
+                }
+            }
+        }
+        Ok(())
+    }
+}

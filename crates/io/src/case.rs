@@ -1,0 +1,452 @@
+//! The case file schema (TOML), parsed once at the edge into these typed structs.
+//!
+//! Every table rejects unknown keys. Units are SI and stated on each field; `docs/case-format.md`
+//! is the user-facing reference and must follow this file.
+
+use serde::Deserialize;
+
+/// A whole case file.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Case {
+    /// Optional metadata.
+    #[serde(default)]
+    pub case: CaseInfo,
+    /// Domain extent, particle spacing, gravity.
+    pub domain: Domain,
+    /// Numerical settings.
+    #[serde(default)]
+    pub solver: Solver,
+    /// Materials, referenced by name from regions.
+    #[serde(rename = "material", default)]
+    pub materials: Vec<MaterialSpec>,
+    /// Regions filled with particles; later regions override earlier ones.
+    #[serde(rename = "region", default)]
+    pub regions: Vec<Region>,
+    /// How the sides and base are closed.
+    #[serde(default)]
+    pub boundaries: Boundaries,
+    /// Input motion applied at the base during dynamic stages.
+    #[serde(default)]
+    pub motion: Option<MotionSpec>,
+    /// Stages, run in order.
+    #[serde(rename = "stage", default)]
+    pub stages: Vec<StageSpec>,
+    /// Points whose time histories are recorded.
+    #[serde(rename = "probe", default)]
+    pub probes: Vec<Probe>,
+    /// Snapshot and history output.
+    #[serde(default)]
+    pub output: Output,
+}
+
+/// `[case]`: descriptive metadata.
+#[derive(Debug, Clone, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CaseInfo {
+    /// Short name, used in the summary (default: the file stem).
+    pub name: Option<String>,
+    /// Free text.
+    pub description: Option<String>,
+}
+
+/// `[domain]`.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Domain {
+    /// Horizontal extent `[x_min, x_max]`, m. Lateral boundaries sit at the ends.
+    pub x: [f64; 2],
+    /// Vertical extent `[y_min, y_max]`, m (y upward). The base sits at `y_min`.
+    pub y: [f64; 2],
+    /// Particle spacing Δx, m. The extents must be whole multiples of it.
+    pub spacing: f64,
+    /// Smoothing ratio h / Δx (theory.md 1.2: 1.2 by default, 1.2–1.5 allowed).
+    #[serde(default = "default_smoothing_ratio")]
+    pub smoothing_ratio: f64,
+    /// Gravitational acceleration, m/s², acting along −y.
+    #[serde(default = "default_gravity")]
+    pub gravity: f64,
+    /// Initial stress: `zero` (stress-free; let a geostatic stage load the model) or `k0`
+    /// (overburden with σ_h = K0 σ_v, theory.md eq. 68).
+    #[serde(default)]
+    pub initial_stress: InitialStressSpec,
+}
+
+fn default_smoothing_ratio() -> f64 {
+    1.2
+}
+
+fn default_gravity() -> f64 {
+    geosph_core::constants::DEFAULT_GRAVITY
+}
+
+/// Initial stress choice.
+#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum InitialStressSpec {
+    /// Stress-free.
+    #[default]
+    Zero,
+    /// Overburden with the material's K0.
+    K0,
+}
+
+/// `[solver]`: numerical settings.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Solver {
+    /// Courant number C_CFL of theory.md eq. 27 (0.1 default; 0.05–0.3 accepted).
+    #[serde(default = "default_cfl")]
+    pub cfl: f64,
+    /// A fixed time step, s, overriding the CFL estimate (for experts; unstable if too large).
+    pub time_step: Option<f64>,
+    /// Linear artificial viscosity α_Π (theory.md 3.1), default for every stage.
+    #[serde(default = "default_alpha")]
+    pub artificial_viscosity: f64,
+    /// Quadratic artificial viscosity β_Π.
+    #[serde(default)]
+    pub artificial_viscosity_quadratic: f64,
+    /// Artificial stress coefficient ε_as (theory.md 3.2); 0 switches it off.
+    #[serde(default = "default_eps_as")]
+    pub artificial_stress: f64,
+}
+
+fn default_cfl() -> f64 {
+    0.1
+}
+fn default_alpha() -> f64 {
+    0.1
+}
+fn default_eps_as() -> f64 {
+    0.3
+}
+
+impl Default for Solver {
+    fn default() -> Self {
+        Solver {
+            cfl: default_cfl(),
+            time_step: None,
+            artificial_viscosity: default_alpha(),
+            artificial_viscosity_quadratic: 0.0,
+            artificial_stress: default_eps_as(),
+        }
+    }
+}
+
+/// `[[material]]`: a named material; the keys after `model` depend on the model.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(tag = "model", rename_all = "kebab-case")]
+pub enum MaterialSpec {
+    /// Isotropic linear elasticity.
+    LinearElastic(LinearElasticSpec),
+}
+
+impl MaterialSpec {
+    /// The material's name.
+    pub fn name(&self) -> &str {
+        match self {
+            MaterialSpec::LinearElastic(m) => &m.name,
+        }
+    }
+}
+
+/// Keys of a `linear-elastic` material.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LinearElasticSpec {
+    /// Name referenced by regions.
+    pub name: String,
+    /// Density, kg/m³.
+    pub density: f64,
+    /// Young's modulus E, Pa.
+    pub young_modulus: f64,
+    /// Poisson's ratio ν, in (−1, 0.5).
+    pub poisson_ratio: f64,
+    /// At-rest ratio K0 for `initial_stress = "k0"` and wall corrections (default ν/(1−ν)).
+    pub k0: Option<f64>,
+}
+
+/// `[[region]]`: a rectangle or polygon filled with one material.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Region {
+    /// Name of the material.
+    pub material: String,
+    /// `[[x_min, y_min], [x_max, y_max]]`, m.
+    pub rectangle: Option<[[f64; 2]; 2]>,
+    /// Vertices `[[x, y], ...]` in order (either orientation), m; at least three.
+    pub polygon: Option<Vec<[f64; 2]>>,
+}
+
+/// `[boundaries]`.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Boundaries {
+    /// Left side (x = x_min): `free-slip` (default), `fixed`, `free` or `periodic`.
+    #[serde(default = "default_side")]
+    pub left: SideKind,
+    /// Right side (x = x_max): as `left`.
+    #[serde(default = "default_side")]
+    pub right: SideKind,
+    /// Base (y = y_min): `fixed` (default), `free-slip` or `free`.
+    #[serde(default = "default_base")]
+    pub base: SideKind,
+}
+
+fn default_side() -> SideKind {
+    SideKind::FreeSlip
+}
+fn default_base() -> SideKind {
+    SideKind::Fixed
+}
+
+impl Default for Boundaries {
+    fn default() -> Self {
+        Boundaries {
+            left: default_side(),
+            right: default_side(),
+            base: default_base(),
+        }
+    }
+}
+
+/// Kinds of side and base boundaries.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum SideKind {
+    /// No-slip wall of dummy particles (moves with the input motion when it is the base).
+    Fixed,
+    /// Roller wall of dummy particles: no normal motion, no shear traction.
+    FreeSlip,
+    /// No boundary: a traction-free surface.
+    Free,
+    /// Periodic (left and right together).
+    Periodic,
+}
+
+/// `[motion]`: the input at the base.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(tag = "type", rename_all = "kebab-case")]
+pub enum MotionSpec {
+    /// Ricker wavelet in velocity.
+    Ricker(RickerSpec),
+    /// Sine pulse in velocity.
+    Sine(SineSpec),
+}
+
+/// Direction of the input motion.
+#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum ComponentSpec {
+    /// Horizontal (shear waves).
+    #[default]
+    Horizontal,
+    /// Vertical (compressional waves).
+    Vertical,
+}
+
+/// Keys of a Ricker motion.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RickerSpec {
+    /// Direction of the base velocity.
+    #[serde(default)]
+    pub component: ComponentSpec,
+    /// Peak velocity, m/s.
+    pub amplitude: f64,
+    /// Peak frequency, Hz.
+    pub peak_frequency: f64,
+    /// Time of the central peak, s (default 1.5 / peak_frequency).
+    pub t0: Option<f64>,
+}
+
+/// Keys of a sine pulse.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SineSpec {
+    /// Direction of the base velocity.
+    #[serde(default)]
+    pub component: ComponentSpec,
+    /// Peak velocity, m/s.
+    pub amplitude: f64,
+    /// Frequency, Hz.
+    pub frequency: f64,
+    /// Number of periods (default 1).
+    #[serde(default = "default_cycles")]
+    pub cycles: f64,
+    /// Start time within the dynamic stage, s (default 0).
+    #[serde(default)]
+    pub start: f64,
+    /// Hann taper over the pulse (default true).
+    #[serde(default = "default_true")]
+    pub taper: bool,
+}
+
+fn default_cycles() -> f64 {
+    1.0
+}
+fn default_true() -> bool {
+    true
+}
+
+/// `[[stage]]`.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct StageSpec {
+    /// Name for logs (default: the kind).
+    pub name: Option<String>,
+    /// `geostatic` (damped gravity loading) or `dynamic` (shaking).
+    pub kind: StageKindSpec,
+    /// Duration, s (for a geostatic stage that stops at equilibrium: the maximum).
+    pub duration: f64,
+    /// Geostatic: damping coefficient c_d in 1/s, or `"auto"` for π Vs,min / H (theory.md
+    /// eq. 67).
+    pub damping: Option<Damping>,
+    /// Geostatic: `equilibrium` (default) or `duration`.
+    pub until: Option<Until>,
+    /// Geostatic: kinetic energy ratio of the equilibrium test (default 1e-6).
+    pub kinetic_energy_ratio: Option<f64>,
+    /// Geostatic: largest particle speed of the equilibrium test, m/s (default 1e-5).
+    pub max_speed: Option<f64>,
+    /// Artificial viscosity α_Π in this stage (default: `[solver]`).
+    pub artificial_viscosity: Option<f64>,
+    /// Artificial stress ε_as in this stage (default: `[solver]`).
+    pub artificial_stress: Option<f64>,
+}
+
+/// Stage kinds.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum StageKindSpec {
+    /// Damped gravity loading to equilibrium.
+    Geostatic,
+    /// Shaking.
+    Dynamic,
+}
+
+/// When a geostatic stage stops.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum Until {
+    /// At equilibrium (or at `duration`, whichever comes first).
+    Equilibrium,
+    /// At `duration`.
+    Duration,
+}
+
+/// Damping: a number (1/s) or `"auto"`.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum Damping {
+    /// A coefficient in 1/s.
+    Value(f64),
+    /// The keyword `auto`.
+    Keyword(AutoKeyword),
+}
+
+/// The keyword `auto`.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum AutoKeyword {
+    /// Automatic value.
+    Auto,
+}
+
+/// `[[probe]]`.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Probe {
+    /// Name, used for the CSV file name (letters, digits, `-`, `_`).
+    pub name: String,
+    /// Initial position `[x, y]`, m; the probe then moves with the material.
+    pub position: [f64; 2],
+}
+
+/// `[output]`.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Output {
+    /// Output folder, relative to the case file (default `<case stem>_out`); the command line
+    /// `-o` overrides it.
+    pub directory: Option<String>,
+    /// Simulated time between snapshots, s (default 0.1).
+    #[serde(default = "default_interval")]
+    pub interval: f64,
+    /// Simulated time between probe samples, s (default 0.005).
+    #[serde(default = "default_probe_interval")]
+    pub probe_interval: f64,
+    /// Fields written to the snapshots (default: all).
+    pub fields: Option<Vec<Field>>,
+    /// Also write the boundary (dummy) particles (default false).
+    #[serde(default)]
+    pub boundary_particles: bool,
+    /// Write snapshots during geostatic stages too (default true).
+    #[serde(default = "default_true")]
+    pub geostatic_snapshots: bool,
+}
+
+fn default_interval() -> f64 {
+    0.1
+}
+fn default_probe_interval() -> f64 {
+    0.005
+}
+
+impl Default for Output {
+    fn default() -> Self {
+        Output {
+            directory: None,
+            interval: default_interval(),
+            probe_interval: default_probe_interval(),
+            fields: None,
+            boundary_particles: false,
+            geostatic_snapshots: true,
+        }
+    }
+}
+
+/// Snapshot fields.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Hash)]
+#[serde(rename_all = "snake_case")]
+pub enum Field {
+    /// Displacement since the start of the stage (3 components, z = 0), m.
+    Displacement,
+    /// Velocity, m/s.
+    Velocity,
+    /// Acceleration, m/s².
+    Acceleration,
+    /// Stress components sigma_xx, sigma_yy, sigma_zz, sigma_xy (tension positive), Pa.
+    Stress,
+    /// Mean stress p = −tr σ / 3 (compression positive), Pa.
+    MeanStress,
+    /// Von Mises deviatoric stress q, Pa.
+    DeviatoricStress,
+    /// Pore water pressure (compression positive), Pa.
+    PorePressure,
+    /// Density, kg/m³.
+    Density,
+    /// Accumulated strain since the start of the stage: eps_xx, eps_yy, eps_xy (tension
+    /// positive, tensor shear).
+    Strain,
+    /// Material index.
+    Material,
+    /// Particle identifier.
+    Id,
+}
+
+impl Field {
+    /// Every field, in output order.
+    pub const ALL: [Field; 11] = [
+        Field::Displacement,
+        Field::Velocity,
+        Field::Acceleration,
+        Field::Stress,
+        Field::MeanStress,
+        Field::DeviatoricStress,
+        Field::PorePressure,
+        Field::Density,
+        Field::Strain,
+        Field::Material,
+        Field::Id,
+    ];
+}

@@ -1,0 +1,334 @@
+//! Observers that write a run's results: ParaView snapshots with their `.pvd` index and probe
+//! time histories as CSV.
+
+use crate::case::Field;
+use crate::plan::ProbePlan;
+use crate::vtu::{DataArray, Pvd, Values, write_vtu};
+use geosph_core::Vec2;
+use geosph_sph::Simulation;
+use geosph_sph::observer::{Observer, ObserverError, StepView};
+use geosph_sph::stage::StageKind;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Writes `snapshots/snap_NNNNNN.vtu` at a fixed simulated-time interval and keeps
+/// `<name>.pvd` up to date after every snapshot.
+pub struct SnapshotWriter {
+    dir: PathBuf,
+    pvd_path: PathBuf,
+    pvd: Pvd,
+    interval: f64,
+    next_time: f64,
+    fields: Vec<Field>,
+    boundary_particles: bool,
+    geostatic_snapshots: bool,
+    geostatic: Vec<bool>,
+    in_geostatic: bool,
+}
+
+impl SnapshotWriter {
+    /// A writer into `dir` (created if needed) for the case `name`; `geostatic[k]` tells
+    /// whether stage `k` is a geostatic stage (whose snapshots `geostatic_snapshots` may skip).
+    pub fn new(
+        dir: &Path,
+        name: &str,
+        interval: f64,
+        fields: Vec<Field>,
+        boundary_particles: bool,
+        geostatic_snapshots: bool,
+        geostatic: Vec<bool>,
+    ) -> std::io::Result<Self> {
+        std::fs::create_dir_all(dir.join("snapshots"))?;
+        Ok(SnapshotWriter {
+            dir: dir.to_path_buf(),
+            pvd_path: dir.join(format!("{name}.pvd")),
+            pvd: Pvd::default(),
+            interval,
+            next_time: 0.0,
+            fields,
+            boundary_particles,
+            geostatic_snapshots,
+            geostatic,
+            in_geostatic: false,
+        })
+    }
+
+    /// Number of snapshots written.
+    pub fn count(&self) -> usize {
+        self.pvd.len()
+    }
+
+    /// Path of the `.pvd` index.
+    pub fn pvd_path(&self) -> &Path {
+        &self.pvd_path
+    }
+
+    fn write(&mut self, sim: &Simulation, time: f64) -> Result<(), ObserverError> {
+        let p = &sim.particles;
+        let n = if self.boundary_particles {
+            p.len()
+        } else {
+            p.n_real
+        };
+        let points: Vec<[f64; 3]> = p.position[..n].iter().map(|x| [x.x, x.y, 0.0]).collect();
+        let vec3 = |v: &[Vec2]| Values::F64(v[..n].iter().flat_map(|a| [a.x, a.y, 0.0]).collect());
+        let scalar = |f: &dyn Fn(usize) -> f64| Values::F64((0..n).map(f).collect());
+        let mut arrays: Vec<DataArray<'_>> = Vec::new();
+        for field in &self.fields {
+            match field {
+                Field::Displacement => arrays.push(DataArray {
+                    name: "displacement",
+                    components: 3,
+                    values: vec3(&p.displacement),
+                }),
+                Field::Velocity => arrays.push(DataArray {
+                    name: "velocity",
+                    components: 3,
+                    values: vec3(&p.velocity),
+                }),
+                Field::Acceleration => {
+                    let mut a = p.acceleration.clone();
+                    a.resize(p.len(), Vec2::ZERO);
+                    arrays.push(DataArray {
+                        name: "acceleration",
+                        components: 3,
+                        values: vec3(&a),
+                    })
+                }
+                Field::Stress => {
+                    for (name, f) in [
+                        ("sigma_xx", 0usize),
+                        ("sigma_yy", 1),
+                        ("sigma_zz", 2),
+                        ("sigma_xy", 3),
+                    ] {
+                        arrays.push(DataArray {
+                            name,
+                            components: 1,
+                            values: scalar(&|i| p.stress[i].to_array()[f]),
+                        });
+                    }
+                }
+                Field::MeanStress => arrays.push(DataArray {
+                    name: "mean_stress",
+                    components: 1,
+                    values: scalar(&|i| -p.stress[i].mean()),
+                }),
+                Field::DeviatoricStress => arrays.push(DataArray {
+                    name: "q",
+                    components: 1,
+                    values: scalar(&|i| p.stress[i].von_mises()),
+                }),
+                Field::PorePressure => arrays.push(DataArray {
+                    name: "pore_pressure",
+                    components: 1,
+                    values: scalar(&|i| p.pore_pressure[i]),
+                }),
+                Field::Density => arrays.push(DataArray {
+                    name: "density",
+                    components: 1,
+                    values: scalar(&|i| p.density[i]),
+                }),
+                Field::Strain => {
+                    for (name, f) in [("eps_xx", 0usize), ("eps_yy", 1), ("eps_xy", 3)] {
+                        arrays.push(DataArray {
+                            name,
+                            components: 1,
+                            values: scalar(&|i| p.strain[i].to_array()[f]),
+                        });
+                    }
+                }
+                Field::Material => arrays.push(DataArray {
+                    name: "material",
+                    components: 1,
+                    values: Values::I32(p.material[..n].iter().map(|&m| m as i32).collect()),
+                }),
+                Field::Id => arrays.push(DataArray {
+                    name: "id",
+                    components: 1,
+                    values: Values::I32(p.id[..n].iter().map(|&m| m as i32).collect()),
+                }),
+            }
+        }
+        if self.boundary_particles {
+            arrays.push(DataArray {
+                name: "boundary",
+                components: 1,
+                values: Values::I32((0..n).map(|i| p.is_boundary(i) as i32).collect()),
+            });
+        }
+        let file = format!("snapshots/snap_{:06}.vtu", self.pvd.len());
+        write_vtu(&self.dir.join(&file), &points, &arrays)
+            .map_err(|e| format!("cannot write {}: {e}", self.dir.join(&file).display()))?;
+        self.pvd.push(time, file);
+        self.pvd
+            .write(&self.pvd_path)
+            .map_err(|e| format!("cannot write {}: {e}", self.pvd_path.display()))?;
+        Ok(())
+    }
+}
+
+impl Observer for SnapshotWriter {
+    fn stage_started(&mut self, _sim: &Simulation, stage: usize) -> Result<(), ObserverError> {
+        self.in_geostatic = self.geostatic.get(stage).copied().unwrap_or(false);
+        Ok(())
+    }
+
+    fn observe(&mut self, view: &StepView<'_>) -> Result<(), ObserverError> {
+        let skip = self.in_geostatic && !self.geostatic_snapshots;
+        let first = self.pvd.is_empty() && !skip;
+        let due = view.time >= self.next_time - 0.5 * view.dt;
+        if first || (!skip && (due || view.last_in_stage)) {
+            self.write(view.sim, view.time)?;
+            while self.next_time <= view.time + 0.5 * view.dt {
+                self.next_time += self.interval;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Records probe histories during dynamic stages into `probes/<name>.csv`.
+///
+/// A probe starts at its position at the beginning of shaking and then moves with the material
+/// (its position is advanced with the interpolated velocity every step), so surface probes stay
+/// on the surface. Values are Shepard-normalised SPH interpolations (see
+/// `geosph_sph::interpolation`). Time is counted from the start of the first dynamic stage.
+pub struct ProbeWriter {
+    probes: Vec<ProbeState>,
+    interval: f64,
+    next_time: f64,
+    shaking_start: Option<f64>,
+    dynamic: Vec<bool>,
+    active: bool,
+    rows: usize,
+}
+
+struct ProbeState {
+    name: String,
+    position: Vec2,
+    writer: std::io::BufWriter<std::fs::File>,
+    path: PathBuf,
+}
+
+/// Per-stage flags: `true` where the stage is dynamic.
+pub fn dynamic_flags(stages: &[geosph_sph::stage::Stage]) -> Vec<bool> {
+    stages
+        .iter()
+        .map(|s| matches!(s.kind, StageKind::Dynamic))
+        .collect()
+}
+
+/// CSV header of a probe file.
+pub const PROBE_HEADER: &str =
+    "time,x,y,ux,uy,vx,vy,ax,ay,sigma_xx,sigma_yy,sigma_zz,sigma_xy,mean_stress,pore_pressure";
+
+impl ProbeWriter {
+    /// Creates one CSV per probe in `dir/probes`; `dynamic[k]` tells whether stage `k` shakes.
+    pub fn new(
+        dir: &Path,
+        probes: &[ProbePlan],
+        interval: f64,
+        dynamic: Vec<bool>,
+    ) -> std::io::Result<Self> {
+        let pdir = dir.join("probes");
+        if !probes.is_empty() {
+            std::fs::create_dir_all(&pdir)?;
+        }
+        let mut states = Vec::new();
+        for p in probes {
+            let path = pdir.join(format!("{}.csv", p.name));
+            let mut writer = std::io::BufWriter::new(std::fs::File::create(&path)?);
+            writeln!(writer, "{PROBE_HEADER}")?;
+            states.push(ProbeState {
+                name: p.name.clone(),
+                position: p.position,
+                writer,
+                path,
+            });
+        }
+        Ok(ProbeWriter {
+            probes: states,
+            interval,
+            next_time: 0.0,
+            shaking_start: None,
+            dynamic,
+            active: false,
+            rows: 0,
+        })
+    }
+
+    /// Rows written per probe.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// Flushes every file.
+    pub fn flush(&mut self) -> Result<(), ObserverError> {
+        for p in &mut self.probes {
+            p.writer
+                .flush()
+                .map_err(|e| format!("cannot write {}: {e}", p.path.display()))?;
+        }
+        Ok(())
+    }
+}
+
+impl Observer for ProbeWriter {
+    fn stage_started(&mut self, _sim: &Simulation, stage: usize) -> Result<(), ObserverError> {
+        self.active = self.dynamic.get(stage).copied().unwrap_or(false);
+        Ok(())
+    }
+
+    fn observe(&mut self, view: &StepView<'_>) -> Result<(), ObserverError> {
+        if !self.active || self.probes.is_empty() {
+            return Ok(());
+        }
+        let start = *self.shaking_start.get_or_insert(view.time);
+        let t = view.time - start;
+        let due = t >= self.next_time - 0.5 * view.dt || view.last_in_stage;
+        for p in &mut self.probes {
+            let Some(s) = view.sim.sample(p.position) else {
+                return Err(format!(
+                    "probe `{}` at ({:.3}, {:.3}) m has left the material",
+                    p.name, p.position.x, p.position.y
+                )
+                .into());
+            };
+            if due {
+                let st = s.stress;
+                writeln!(
+                    p.writer,
+                    "{t:.6},{:.6},{:.6},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e}",
+                    p.position.x,
+                    p.position.y,
+                    s.displacement.x,
+                    s.displacement.y,
+                    s.velocity.x,
+                    s.velocity.y,
+                    s.acceleration.x,
+                    s.acceleration.y,
+                    st.xx,
+                    st.yy,
+                    st.zz,
+                    st.xy,
+                    -st.mean(),
+                    s.pore_pressure
+                )
+                .map_err(|e| format!("cannot write {}: {e}", p.path.display()))?;
+            }
+            // Move with the material over the coming step.
+            p.position += s.velocity * view.dt;
+        }
+        if due {
+            self.rows += 1;
+            while self.next_time <= t + 0.5 * view.dt {
+                self.next_time += self.interval;
+            }
+        }
+        if view.last_in_stage {
+            self.flush()?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,87 @@
+//! `summary.json`: the key numbers of a run, written at its end (also when it fails).
+
+use serde::Serialize;
+
+/// One stage of the summary.
+#[derive(Debug, Clone, Serialize)]
+pub struct StageSummary {
+    /// Stage name.
+    pub name: String,
+    /// Steps taken.
+    pub steps: u64,
+    /// Start and end simulated time, s.
+    pub start_time: f64,
+    /// End time, s.
+    pub end_time: f64,
+    /// `duration` or `equilibrium`.
+    pub ended_by: String,
+    /// Kinetic energy at the end over its peak in the stage.
+    pub kinetic_energy_ratio: f64,
+    /// Largest particle speed at the end, m/s.
+    pub max_speed: f64,
+    /// Smallest time step, s.
+    pub min_time_step: f64,
+    /// Largest time step, s.
+    pub max_time_step: f64,
+}
+
+/// The whole summary.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    /// geosph version.
+    pub geosph_version: String,
+    /// Case name.
+    pub case: String,
+    /// `completed` or `failed`.
+    pub status: String,
+    /// The error message of a failed run.
+    pub error: Option<String>,
+    /// Real (material) particles.
+    pub particles: usize,
+    /// Boundary (dummy) particles.
+    pub boundary_particles: usize,
+    /// Real particles per material name.
+    pub particles_per_material: Vec<(String, usize)>,
+    /// Total steps.
+    pub steps: u64,
+    /// Simulated time, s.
+    pub simulated_time: f64,
+    /// Stages.
+    pub stages: Vec<StageSummary>,
+    /// Wall-clock time of the time loop, s.
+    pub wall_time: f64,
+    /// Threads used.
+    pub threads: usize,
+    /// (real + boundary) particle-steps per second of wall time.
+    pub particle_steps_per_second: f64,
+    /// Snapshots written.
+    pub snapshots: usize,
+    /// Probe names.
+    pub probes: Vec<String>,
+}
+
+impl Summary {
+    /// Writes the summary as pretty JSON (atomically).
+    pub fn write(&self, path: &std::path::Path) -> std::io::Result<()> {
+        let text = serde_json::to_string_pretty(self).map_err(std::io::Error::other)?;
+        crate::vtu::write_atomic(path, format!("{text}\n").as_bytes())
+    }
+}
+
+/// Converts a stage report.
+pub fn stage_summary(r: &geosph_sph::stage::StageReport) -> StageSummary {
+    StageSummary {
+        name: r.name.clone(),
+        steps: r.steps,
+        start_time: r.start_time,
+        end_time: r.end_time,
+        ended_by: match r.end {
+            geosph_sph::stage::StageEnd::Duration => "duration".into(),
+            geosph_sph::stage::StageEnd::Equilibrium => "equilibrium".into(),
+        },
+        kinetic_energy_ratio: r.kinetic_energy_ratio,
+        max_speed: r.max_speed,
+        min_time_step: r.time_step_range.0,
+        max_time_step: r.time_step_range.1,
+    }
+}

@@ -1,0 +1,16 @@
+//! Constitutive models of geosph, independent of SPH.
+//!
+//! A model is driven by strain increments at a single material point: it knows nothing of
+//! particles, neighbours or files, so it can be checked on its own (element tests) against closed
+//! forms. **Everything in this crate is compression positive** (stress, strain, p, ε_v;
+//! theory.md 0.2); the solver converts at its one call site through `geosph_core::sign`.
+//!
+//! The models are reached through the [`ConstitutiveModel`] trait; [`AnyModel`] and [`AnyState`]
+//! dispatch once per call to the monomorphised implementation. A new material is one new file
+//! implementing the trait plus one variant in each enum.
+
+pub mod linear_elastic;
+pub mod model;
+
+pub use linear_elastic::LinearElastic;
+pub use model::{AnyModel, AnyState, ConstitutiveModel, ElasticModuli, MaterialError};

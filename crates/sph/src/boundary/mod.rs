@@ -1,0 +1,70 @@
+//! Boundary conditions (theory.md 6).
+//!
+//! A boundary condition owns a contiguous range of boundary (dummy) particles and assigns their
+//! velocity, stress and density before every force evaluation; it may also move them. Periodic
+//! sides are not particles: they are a property of the neighbour search
+//! ([`crate::neighbours::PeriodicX`]). A new boundary is one new file implementing
+//! [`BoundaryCondition`].
+
+pub mod walls;
+
+use crate::material::Material;
+use crate::neighbours::CellGrid;
+use crate::particles::Particles;
+use crate::stage::StageKind;
+use geosph_core::vec2::Mat2;
+use std::ops::Range;
+
+/// What the boundary particles are being assigned for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Assignment {
+    /// Integer time level `t^n`: velocity (`Particles::velocity`), stress and density.
+    Integer {
+        /// Time since the start of the stage, s.
+        stage_time: f64,
+    },
+    /// Half time level `t^{n+1/2}`: the Leap-Frog velocity (`Particles::velocity_half`).
+    Half {
+        /// Time since the start of the stage, s.
+        stage_time: f64,
+    },
+}
+
+/// Read-only context of a boundary assignment.
+pub struct BoundaryContext<'a> {
+    /// Cell grid of the current step (real and boundary particles at `x^n`).
+    pub grid: &'a CellGrid,
+    /// Material table.
+    pub materials: &'a [Material],
+    /// Magnitude of gravity, m/s².
+    pub gravity: f64,
+    /// Kernel support radius 2h, m.
+    pub support: f64,
+}
+
+/// A boundary condition acting through its own boundary particles.
+pub trait BoundaryCondition: Send + Sync + std::fmt::Debug {
+    /// Short description for logs (e.g. `base wall (fixed)`).
+    fn describe(&self) -> String;
+
+    /// The boundary particles this condition owns.
+    fn particles(&self) -> Range<usize>;
+
+    /// Called when a stage starts, with that stage's kind (a wall picks up its prescribed
+    /// motion in a dynamic stage).
+    fn begin_stage(&mut self, kind: &StageKind);
+
+    /// Assigns the state of the boundary particles from the real particles. At the integer
+    /// time level the correction matrices of the real particles are already in `correction`,
+    /// and the condition sets those of its own particles.
+    fn assign(
+        &mut self,
+        particles: &mut Particles,
+        correction: &mut [Mat2],
+        ctx: &BoundaryContext<'_>,
+        what: Assignment,
+    );
+
+    /// Moves the boundary particles over `dt` (`stage_time_mid` is the half-step time).
+    fn advance(&mut self, particles: &mut Particles, stage_time_mid: f64, dt: f64);
+}

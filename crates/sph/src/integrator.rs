@@ -1,0 +1,283 @@
+//! Leap-Frog time integration in kick–drift form (theory.md 4.1) and the CFL time step (4.2).
+//!
+//! Velocities live at half steps, everything else at integer steps. One step is split in two:
+//! [`Simulation::evaluate`] computes the accelerations `a^n` and the integer-time velocity
+//! `v^n` at the current state (this is what observers see), and [`Simulation::advance`] kicks the
+//! velocity to `v^{n+1/2}`, updates strain-driven quantities with it and drifts the positions.
+//! With a variable step the kick uses `(Δt_{n−1} + Δt_n)/2`, which reduces to the classical
+//! `Δt` for a constant step and to the start-up rule `v^{1/2} = v^0 + Δt a^0 / 2` when
+//! `Δt_{−1} = 0`.
+
+use crate::boundary::{Assignment, BoundaryContext};
+use crate::momentum::{MomentumInputs, accelerations, stress_times_correction};
+use crate::operators::{correction_matrices, velocity_gradient};
+use crate::simulation::{Simulation, SimulationError};
+use crate::stabilisation::{ArtificialStressKernel, StabilisationParams, artificial_stress};
+use geosph_core::vec2::Mat2;
+use geosph_core::{Sym3, Vec2, sign};
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// Adds the time since `*t` to `acc` and restarts `*t`.
+#[inline]
+fn lap(t: &mut Instant, acc: &mut f64) {
+    let now = Instant::now();
+    *acc += (now - *t).as_secs_f64();
+    *t = now;
+}
+
+impl Simulation {
+    /// Assigns boundary particles for `what`, one boundary condition after the other.
+    fn assign_boundaries(&mut self, what: Assignment) {
+        let mut boundaries = std::mem::take(&mut self.boundaries);
+        {
+            let ctx = BoundaryContext {
+                grid: &self.work.grid,
+                materials: &self.materials,
+                gravity: self.settings.gravity,
+                support: self.kernel.support(),
+            };
+            for b in &mut boundaries {
+                b.assign(&mut self.particles, &mut self.work.correction, &ctx, what);
+            }
+        }
+        self.boundaries = boundaries;
+    }
+
+    /// Computes `a^n` and `v^n` at the current state and returns the time step `Δt_n`
+    /// (steps 1–4 of theory.md 4.1, without the kick).
+    pub fn evaluate(
+        &mut self,
+        stage_time: f64,
+        damping: f64,
+        stabilisation: &StabilisationParams,
+    ) -> Result<f64, SimulationError> {
+        let n_real = self.particles.n_real;
+        let half_prev = 0.5 * self.dt_prev;
+        let mut t = Instant::now();
+        // 1. Predicted integer-time velocity for the viscosity and the boundary mirrors.
+        {
+            let p = &mut self.particles;
+            p.velocity[..n_real]
+                .par_iter_mut()
+                .zip(&p.velocity_half[..n_real])
+                .zip(&p.acceleration[..n_real])
+                .for_each(|((v, vh), a)| *v = *vh + *a * half_prev);
+        }
+        lap(&mut t, &mut self.work.timings.integration);
+        // 2. Neighbours at x^n and boundary states.
+        let time = self.time;
+        self.work
+            .grid
+            .build(
+                &self.particles.position,
+                self.kernel.support(),
+                self.periodic,
+            )
+            .map_err(|source| SimulationError::Neighbours { time, source })?;
+        lap(&mut t, &mut self.work.timings.grid);
+        self.work.neighbours.build(
+            &self.work.grid,
+            &self.particles.position,
+            n_real,
+            &self.kernel,
+        );
+        lap(&mut t, &mut self.work.timings.neighbours);
+        self.work.correction_fallbacks = correction_matrices(
+            &self.work.neighbours,
+            &self.particles.volume,
+            &mut self.work.correction[..n_real],
+            &mut self.work.laplacian_norm,
+        );
+        self.work.correction[n_real..].fill(Mat2::IDENTITY);
+        lap(&mut t, &mut self.work.timings.correction);
+        self.assign_boundaries(Assignment::Integer { stage_time });
+        lap(&mut t, &mut self.work.timings.boundaries);
+        // 3. Total stress, artificial stress and sound speed of every particle.
+        {
+            let p = &self.particles;
+            let materials = &self.materials;
+            let eps = stabilisation.artificial_stress;
+            let correction = &self.work.correction;
+            self.work
+                .total_stress
+                .par_iter_mut()
+                .zip(self.work.artificial_stress.par_iter_mut())
+                .zip(self.work.sound_speed.par_iter_mut())
+                .zip(self.work.stress_correction.par_iter_mut())
+                .enumerate()
+                .for_each(|(i, (((ts, r), c), sl))| {
+                    let s = p.stress[i] - Sym3::iso(p.pore_pressure[i]);
+                    *ts = s;
+                    *sl = stress_times_correction(&s, &correction[i]);
+                    *r = artificial_stress(s, p.density[i], eps);
+                    let m = &materials[p.material[i] as usize];
+                    *c = m.p_wave_speed(&p.stress[i], &p.model_state[i], p.density[i]);
+                });
+        }
+        lap(&mut t, &mut self.work.timings.stress_prep);
+        let inputs = MomentumInputs {
+            neighbours: &self.work.neighbours,
+            volume: &self.particles.volume,
+            density: &self.particles.density,
+            velocity: &self.particles.velocity,
+            stress_correction: &self.work.stress_correction,
+            artificial_stress: &self.work.artificial_stress,
+            sound_speed: &self.work.sound_speed,
+            h: self.kernel.h(),
+            stabilisation: *stabilisation,
+            as_kernel: ArtificialStressKernel::new(&self.kernel, self.settings.spacing),
+            gravity: Vec2::new(0.0, -self.settings.gravity),
+            damping,
+        };
+        accelerations(&inputs, &mut self.work.acceleration);
+        lap(&mut t, &mut self.work.timings.momentum);
+        // 4. Corrected integer-time velocity v^n = v^{n-1/2} + Δt_{n-1}/2 a^n.
+        {
+            let p = &mut self.particles;
+            p.acceleration[..n_real].copy_from_slice(&self.work.acceleration);
+            p.velocity[..n_real]
+                .par_iter_mut()
+                .zip(&p.velocity_half[..n_real])
+                .zip(&p.acceleration[..n_real])
+                .for_each(|((v, vh), a)| *v = *vh + *a * half_prev);
+        }
+        if let Some(i) = (0..n_real).find(|&i| !self.particles.acceleration[i].is_finite()) {
+            return Err(self.non_finite("acceleration", i));
+        }
+        let dt = self.time_step();
+        lap(&mut t, &mut self.work.timings.integration);
+        Ok(dt)
+    }
+
+    fn non_finite(&self, what: &'static str, i: usize) -> SimulationError {
+        let p = &self.particles;
+        SimulationError::NonFinite {
+            what,
+            time: self.time,
+            particle: p.id[i],
+            x: p.position[i].x,
+            y: p.position[i].y,
+        }
+    }
+
+    /// Time step of eq. 27 from the sound speeds of the current evaluation.
+    fn time_step(&self) -> f64 {
+        if let Some(dt) = self.settings.fixed_time_step {
+            return dt;
+        }
+        let n_real = self.particles.n_real;
+        let h = self.kernel.h();
+        let fastest = self.work.sound_speed[..n_real]
+            .par_iter()
+            .zip(&self.particles.velocity[..n_real])
+            .map(|(c, v)| c + v.norm())
+            .reduce(|| 0.0, f64::max);
+        self.settings.cfl * h / fastest
+    }
+
+    /// Kick, strain update and drift over `dt` (steps 4–9 of theory.md 4.1).
+    pub fn advance(&mut self, stage_time: f64, dt: f64) -> Result<(), SimulationError> {
+        let n_real = self.particles.n_real;
+        let kick = 0.5 * (self.dt_prev + dt);
+        let mut t = Instant::now();
+        {
+            let p = &mut self.particles;
+            p.velocity_half[..n_real]
+                .par_iter_mut()
+                .zip(&p.acceleration[..n_real])
+                .for_each(|(vh, a)| *vh += *a * kick);
+        }
+        lap(&mut t, &mut self.work.timings.integration);
+        self.assign_boundaries(Assignment::Half {
+            stage_time: stage_time + 0.5 * dt,
+        });
+        lap(&mut t, &mut self.work.timings.boundaries);
+        // 5. Velocity gradient from v^{n+1/2} at x^n.
+        velocity_gradient(
+            &self.work.neighbours,
+            &self.particles.volume,
+            &self.work.correction,
+            &self.particles.velocity_half,
+            &mut self.work.kinematics,
+        );
+        lap(&mut t, &mut self.work.timings.kinematics);
+        // 7–8. Volume, density, constitutive update and Jaumann rotation.
+        let failure = {
+            let p = &mut self.particles;
+            let materials = &self.materials;
+            let kin = &self.work.kinematics;
+            p.stress[..n_real]
+                .par_iter_mut()
+                .zip(p.model_state[..n_real].par_iter_mut())
+                .zip(p.strain[..n_real].par_iter_mut())
+                .zip(p.volume[..n_real].par_iter_mut())
+                .zip(p.density[..n_real].par_iter_mut())
+                .zip(p.mass[..n_real].par_iter())
+                .zip(p.material[..n_real].par_iter())
+                .enumerate()
+                .map(
+                    |(i, ((((((stress, state), strain), vol), rho), mass), mat))| {
+                        let k = &kin[i];
+                        let de = k.strain_rate * dt;
+                        *strain += de;
+                        *vol *= 1.0 + dt * k.divergence;
+                        *rho = mass / *vol;
+                        let start = *stress;
+                        let mut sc = sign::to_model(start);
+                        let model = &materials[*mat as usize].model;
+                        let result = model.update(&mut sc, state, &sign::to_model(de));
+                        *stress = sign::from_model(sc) + start.jaumann_increment(k.spin, dt);
+                        result.err().map(|e| (i, e))
+                    },
+                )
+                .reduce_with(|a, b| match (a, b) {
+                    (Some(x), Some(y)) => Some(if x.0 <= y.0 { x } else { y }),
+                    (x, None) => x,
+                    (None, y) => y,
+                })
+                .flatten()
+        };
+        lap(&mut t, &mut self.work.timings.constitutive);
+        if let Some((i, source)) = failure {
+            let p = &self.particles;
+            return Err(SimulationError::Material {
+                time: self.time,
+                particle: p.id[i],
+                x: p.position[i].x,
+                y: p.position[i].y,
+                source,
+            });
+        }
+        // 9. Drift.
+        {
+            let p = &mut self.particles;
+            let periodic = self.periodic;
+            p.position[..n_real]
+                .par_iter_mut()
+                .zip(p.displacement[..n_real].par_iter_mut())
+                .zip(&p.velocity_half[..n_real])
+                .for_each(|((x, u), vh)| {
+                    *x += *vh * dt;
+                    *u += *vh * dt;
+                    if let Some(per) = periodic {
+                        x.x = per.wrap(x.x);
+                    }
+                });
+        }
+        let mid = stage_time + 0.5 * dt;
+        for b in &mut self.boundaries {
+            b.advance(&mut self.particles, mid, dt);
+        }
+        if let Some(per) = self.periodic {
+            for x in &mut self.particles.position[n_real..] {
+                x.x = per.wrap(x.x);
+            }
+        }
+        self.time += dt;
+        self.step += 1;
+        self.dt_prev = dt;
+        lap(&mut t, &mut self.work.timings.integration);
+        Ok(())
+    }
+}

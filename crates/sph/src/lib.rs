@@ -1,0 +1,31 @@
+//! The 2D plane-strain SPH solver of geosph (theory.md sections 1–4 and 6).
+//!
+//! One module per concept: [`kernel`], [`neighbours`], [`particles`], [`operators`], the physics
+//! terms ([`momentum`], [`stabilisation`]), [`boundary`] conditions, the [`integrator`] and the
+//! [`stage`] loop. The solver never reads a file or a string key: it receives typed values
+//! ([`simulation::ModelSpec`], [`stage::Stage`]) built at the edge by `geosph-io`.
+//!
+//! Stresses are tension positive here; the single conversion to the compression-positive
+//! constitutive models happens in the integrator through `geosph_core::sign`.
+//!
+//! Every pass over particles is a gather (particle `i` sums over its neighbours and writes only
+//! its own entries) run with rayon, so results are bitwise identical whatever the thread count.
+
+pub mod boundary;
+pub mod integrator;
+pub mod interpolation;
+pub mod kernel;
+pub mod lattice;
+pub mod material;
+pub mod momentum;
+pub mod neighbours;
+pub mod observer;
+pub mod operators;
+pub mod particles;
+pub mod simulation;
+pub mod stabilisation;
+pub mod stage;
+
+pub use simulation::{
+    InitialStress, ModelSpec, Settings, SideCondition, Simulation, SimulationError,
+};

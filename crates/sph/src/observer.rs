@@ -1,0 +1,83 @@
+//! Observers of a run (output writers, probes, progress): they receive a read-only view of the
+//! state at each integer time level and cannot change the physics.
+
+use crate::simulation::Simulation;
+use crate::stage::StageReport;
+
+/// Error type returned by observers (an I/O failure, typically).
+pub type ObserverError = Box<dyn std::error::Error + Send + Sync>;
+
+/// A consistent view of the model at the integer time level `t^n`: positions, stresses,
+/// velocities `v^n` and accelerations `a^n` all refer to the same instant.
+pub struct StepView<'a> {
+    /// The simulation (particles, neighbour grid of this step, materials).
+    pub sim: &'a Simulation,
+    /// Index of the current stage.
+    pub stage: usize,
+    /// Simulated time since the start of the run, s.
+    pub time: f64,
+    /// Simulated time since the start of the stage, s.
+    pub stage_time: f64,
+    /// Steps taken since the start of the run.
+    pub step: u64,
+    /// Time step about to be taken, s.
+    pub dt: f64,
+    /// True for the last view of the stage.
+    pub last_in_stage: bool,
+}
+
+/// Something that watches a run.
+pub trait Observer {
+    /// A stage is about to start (after the stage switch has been applied).
+    fn stage_started(&mut self, _sim: &Simulation, _stage: usize) -> Result<(), ObserverError> {
+        Ok(())
+    }
+
+    /// The state at an integer time level.
+    fn observe(&mut self, view: &StepView<'_>) -> Result<(), ObserverError>;
+
+    /// A stage has finished.
+    fn stage_finished(
+        &mut self,
+        _sim: &Simulation,
+        _stage: usize,
+        _report: &StageReport,
+    ) -> Result<(), ObserverError> {
+        Ok(())
+    }
+}
+
+/// An observer that does nothing.
+pub struct NoObserver;
+
+impl Observer for NoObserver {
+    fn observe(&mut self, _view: &StepView<'_>) -> Result<(), ObserverError> {
+        Ok(())
+    }
+}
+
+/// Several observers called in order.
+pub struct Observers<'a>(pub Vec<&'a mut dyn Observer>);
+
+impl Observer for Observers<'_> {
+    fn stage_started(&mut self, sim: &Simulation, stage: usize) -> Result<(), ObserverError> {
+        self.0
+            .iter_mut()
+            .try_for_each(|o| o.stage_started(sim, stage))
+    }
+
+    fn observe(&mut self, view: &StepView<'_>) -> Result<(), ObserverError> {
+        self.0.iter_mut().try_for_each(|o| o.observe(view))
+    }
+
+    fn stage_finished(
+        &mut self,
+        sim: &Simulation,
+        stage: usize,
+        report: &StageReport,
+    ) -> Result<(), ObserverError> {
+        self.0
+            .iter_mut()
+            .try_for_each(|o| o.stage_finished(sim, stage, report))
+    }
+}

@@ -1,0 +1,201 @@
+//! SPH operators: kernel correction matrix, corrected gradient, Laplacian normalisation and the
+//! velocity gradient (theory.md 1.5–1.7, eqs. 4–12).
+//!
+//! Every operator is a gather: particle `i` sums over its own pairs and writes only its own
+//! entry, so the result is independent of the number of threads.
+
+use crate::neighbours::NeighbourList;
+use geosph_core::vec2::Mat2;
+use geosph_core::{Sym3, Vec2};
+use rayon::prelude::*;
+
+/// Below this `|det L⁻¹|` a particle's neighbourhood is too sparse or one-sided to invert the
+/// correction matrix; it falls back to `L = I` (theory.md 1.5, safeguard).
+pub const CORRECTION_DET_MIN: f64 = 0.1;
+
+/// Computes, for each real particle, the correction matrix
+/// `L_i = [Σ_j V_j ∇_i W_ij ⊗ (x_j − x_i)]⁻¹` (theory.md eq. 5, the seed's typo fixed) and the
+/// Laplacian normalisation `K_i = ½ Σ_j V_j x_ji · ∇_i W_ij` (eq. 7). Returns how many
+/// particles fell back to `L = I`.
+pub fn correction_matrices(
+    list: &NeighbourList,
+    volume: &[f64],
+    correction: &mut [Mat2],
+    laplacian_norm: &mut [f64],
+) -> usize {
+    correction
+        .par_iter_mut()
+        .zip(laplacian_norm.par_iter_mut())
+        .enumerate()
+        .map(|(i, (l, k))| {
+            let mut m = Mat2::ZERO;
+            let mut kk = 0.0;
+            for p in list.of(i) {
+                let vj = volume[p.j as usize];
+                // x_j − x_i = −x_ij.
+                let xji = -p.xij;
+                m.add_outer(p.grad, xji, vj);
+                kk += vj * xji.dot(p.grad);
+            }
+            *k = 0.5 * kk;
+            if m.det().abs() < CORRECTION_DET_MIN {
+                *l = Mat2::IDENTITY;
+                1
+            } else {
+                *l = m.inverse().unwrap_or(Mat2::IDENTITY);
+                0
+            }
+        })
+        .sum()
+}
+
+/// Corrected gradient of a scalar field, `∇f_i = Σ_j V_j (f_j − f_i) L_i ∇_i W_ij` (eq. 4).
+pub fn scalar_gradient(
+    list: &NeighbourList,
+    volume: &[f64],
+    correction: &[Mat2],
+    field: &[f64],
+    out: &mut [Vec2],
+) {
+    out.par_iter_mut().enumerate().for_each(|(i, g)| {
+        let mut s = Vec2::ZERO;
+        for p in list.of(i) {
+            let j = p.j as usize;
+            s += p.grad * (volume[j] * (field[j] - field[i]));
+        }
+        *g = correction[i].mul_vec(s);
+    });
+}
+
+/// Kinematics of one particle from the velocity gradient (eqs. 10–12).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Kinematics {
+    /// Strain rate (symmetric part of ∇v; zz = 0 in plane strain), tension positive, s⁻¹.
+    pub strain_rate: Sym3,
+    /// Spin `ω_xy = ½(∂v_x/∂y − ∂v_y/∂x)`, s⁻¹.
+    pub spin: f64,
+    /// Volumetric strain rate `Θ = ∇·v` (expansion positive), s⁻¹.
+    pub divergence: f64,
+}
+
+/// Velocity gradient of each real particle from `velocity`:
+/// `(∂v^α/∂x^β)_i = Σ_j V_j (v_j^α − v_i^α) (L_i ∇_i W_ij)^β` (eq. 10).
+pub fn velocity_gradient(
+    list: &NeighbourList,
+    volume: &[f64],
+    correction: &[Mat2],
+    velocity: &[Vec2],
+    out: &mut [Kinematics],
+) {
+    out.par_iter_mut().enumerate().for_each(|(i, k)| {
+        let vi = velocity[i];
+        let li = &correction[i];
+        // G^{αβ} = Σ V_j (v_j − v_i)^α ∇W^γ, then ∇v = G Lᵀ: (∇v)^{αβ} = G^{αγ} L^{βγ}.
+        let mut g = Mat2::ZERO;
+        for p in list.of(i) {
+            let j = p.j as usize;
+            g.add_outer(velocity[j] - vi, p.grad, volume[j]);
+        }
+        let l = &li.m;
+        let gm = &g.m;
+        let dvx_dx = gm[0][0] * l[0][0] + gm[0][1] * l[0][1];
+        let dvx_dy = gm[0][0] * l[1][0] + gm[0][1] * l[1][1];
+        let dvy_dx = gm[1][0] * l[0][0] + gm[1][1] * l[0][1];
+        let dvy_dy = gm[1][0] * l[1][0] + gm[1][1] * l[1][1];
+        *k = Kinematics {
+            strain_rate: Sym3::new(dvx_dx, dvy_dy, 0.0, 0.5 * (dvx_dy + dvy_dx)),
+            spin: 0.5 * (dvx_dy - dvy_dx),
+            divergence: dvx_dx + dvy_dy,
+        };
+    });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::CubicSpline;
+    use crate::neighbours::CellGrid;
+
+    fn lattice(n: usize, dx: f64, jitter: f64) -> Vec<Vec2> {
+        let mut v = Vec::new();
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        for j in 0..n {
+            for i in 0..n {
+                v.push(Vec2::new(
+                    (i as f64 + 0.5) * dx + jitter * dx * rnd(),
+                    (j as f64 + 0.5) * dx + jitter * dx * rnd(),
+                ));
+            }
+        }
+        v
+    }
+
+    #[test]
+    fn corrected_gradient_reproduces_linear_fields_to_round_off() {
+        // With the correction matrix the gradient of any linear field is exact, even on a
+        // disordered cloud and at the free edges of the block (theory.md 1.5).
+        for &jitter in &[0.0, 0.3] {
+            let dx = 0.5;
+            let pos = lattice(16, dx, jitter);
+            let kernel = CubicSpline::new(1.2 * dx);
+            let mut grid = CellGrid::default();
+            grid.build(&pos, kernel.support(), None).unwrap();
+            let mut list = NeighbourList::default();
+            list.build(&grid, &pos, pos.len(), &kernel);
+            let vol = vec![dx * dx; pos.len()];
+            let mut l = vec![Mat2::IDENTITY; pos.len()];
+            let mut k = vec![0.0; pos.len()];
+            let fallbacks = correction_matrices(&list, &vol, &mut l, &mut k);
+            assert_eq!(fallbacks, 0);
+            let f: Vec<f64> = pos.iter().map(|p| 3.0 * p.x - 7.5 * p.y + 2.0).collect();
+            let mut g = vec![Vec2::ZERO; pos.len()];
+            scalar_gradient(&list, &vol, &l, &f, &mut g);
+            for gi in &g {
+                assert!(
+                    (gi.x - 3.0).abs() < 1e-11 && (gi.y + 7.5).abs() < 1e-11,
+                    "{gi:?}"
+                );
+            }
+            // Linear velocity field: v = (a x + b y, c x + d y).
+            let v: Vec<Vec2> = pos
+                .iter()
+                .map(|p| Vec2::new(0.1 * p.x + 0.4 * p.y, -0.2 * p.x + 0.3 * p.y))
+                .collect();
+            let mut kin = vec![Kinematics::default(); pos.len()];
+            velocity_gradient(&list, &vol, &l, &v, &mut kin);
+            for kk in &kin {
+                assert!((kk.strain_rate.xx - 0.1).abs() < 1e-12);
+                assert!((kk.strain_rate.yy - 0.3).abs() < 1e-12);
+                assert!((kk.strain_rate.xy - 0.1).abs() < 1e-12);
+                assert!((kk.spin - 0.3).abs() < 1e-12);
+                assert!((kk.divergence - 0.4).abs() < 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn interior_correction_matrix_is_near_identity_and_laplacian_norm_near_one() {
+        let dx = 0.5;
+        let pos = lattice(20, dx, 0.0);
+        let kernel = CubicSpline::new(1.2 * dx);
+        let mut grid = CellGrid::default();
+        grid.build(&pos, kernel.support(), None).unwrap();
+        let mut list = NeighbourList::default();
+        list.build(&grid, &pos, pos.len(), &kernel);
+        let vol = vec![dx * dx; pos.len()];
+        let mut l = vec![Mat2::IDENTITY; pos.len()];
+        let mut k = vec![0.0; pos.len()];
+        correction_matrices(&list, &vol, &mut l, &mut k);
+        let centre = 10 * 20 + 10;
+        // Lattice sums of the cubic spline approximate the continuum moments to about 1 %.
+        assert!((l[centre].m[0][0] - 1.0).abs() < 0.02, "{:?}", l[centre]);
+        assert!(l[centre].m[0][1].abs() < 1e-12);
+        assert!((k[centre] - 1.0).abs() < 0.02, "{}", k[centre]);
+    }
+}

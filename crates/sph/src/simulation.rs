@@ -1,0 +1,520 @@
+//! A ready-to-run model: particles, materials, boundaries, settings and the stage loop.
+
+use crate::boundary::BoundaryCondition;
+use crate::boundary::walls::{Side, Wall, WallKind};
+use crate::kernel::CubicSpline;
+use crate::lattice::Lattice;
+use crate::material::Material;
+use crate::neighbours::{CellGrid, NeighbourError, NeighbourList, PeriodicX};
+use crate::observer::{Observer, ObserverError, StepView};
+use crate::operators::Kinematics;
+use crate::particles::Particles;
+use crate::stage::{Stage, StageEnd, StageKind, StageReport};
+use geosph_core::vec2::Mat2;
+use geosph_core::{Sym3, Vec2};
+use geosph_materials::MaterialError;
+use geosph_motion::{Component, Motion};
+
+/// How one lateral side or the base of the domain is closed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SideCondition {
+    /// No boundary particles: a traction-free surface.
+    Free,
+    /// A wall of dummy particles.
+    Wall(WallKind),
+    /// Periodic in x (both lateral sides must be periodic).
+    Periodic,
+}
+
+/// Initial stress of the real particles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum InitialStress {
+    /// Stress-free start (gravity is then applied by a geostatic stage).
+    Zero,
+    /// Geostatic stress from the overburden of each lattice column, theory.md eq. 68:
+    /// `σ_v = Σ ρ g Δx` over the cells above (half the particle's own cell),
+    /// `σ_yy = −σ_v`, `σ_xx = σ_zz = −K0 σ_v`. Exact for level ground; for slopes a damped
+    /// geostatic stage must follow.
+    K0,
+}
+
+/// Solver settings that hold for the whole run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Settings {
+    /// Smoothing length h, m.
+    pub smoothing_length: f64,
+    /// Initial particle spacing Δx, m.
+    pub spacing: f64,
+    /// Gravitational acceleration (magnitude, acting along −y), m/s².
+    pub gravity: f64,
+    /// Courant number C_CFL of eq. 27 (–).
+    pub cfl: f64,
+    /// A fixed time step overriding the CFL estimate, s.
+    pub fixed_time_step: Option<f64>,
+}
+
+/// Everything needed to build a [`Simulation`].
+#[derive(Debug, Clone)]
+pub struct ModelSpec {
+    /// Cells filled with material.
+    pub lattice: Lattice,
+    /// Material table (indices used by the lattice).
+    pub materials: Vec<Material>,
+    /// Left, right and base conditions.
+    pub left: SideCondition,
+    /// See `left`.
+    pub right: SideCondition,
+    /// See `left`.
+    pub base: SideCondition,
+    /// Prescribed velocity of the base wall during dynamic stages.
+    pub base_motion: Option<(Motion, Component)>,
+    /// Initial stress of the real particles.
+    pub initial_stress: InitialStress,
+    /// Solver settings.
+    pub settings: Settings,
+}
+
+/// Why a model could not be built or a run could not continue.
+#[derive(Debug, thiserror::Error)]
+pub enum SimulationError {
+    /// The model description is inconsistent.
+    #[error("invalid model: {0}")]
+    Invalid(String),
+    /// Neighbour search failed (non-finite positions, exploding domain).
+    #[error("neighbour search failed at t = {time:.6} s: {source}")]
+    Neighbours {
+        /// Simulated time, s.
+        time: f64,
+        /// Cause.
+        source: NeighbourError,
+    },
+    /// A constitutive update failed.
+    #[error(
+        "stress update failed at t = {time:.6} s for particle {particle} at ({x:.3}, {y:.3}) m: {source}"
+    )]
+    Material {
+        /// Simulated time, s.
+        time: f64,
+        /// Particle id.
+        particle: u32,
+        /// Position x, m.
+        x: f64,
+        /// Position y, m.
+        y: f64,
+        /// Cause.
+        source: MaterialError,
+    },
+    /// A non-finite value appeared.
+    #[error("non-finite {what} at t = {time:.6} s, particle {particle} at ({x:.3}, {y:.3}) m")]
+    NonFinite {
+        /// Which quantity.
+        what: &'static str,
+        /// Simulated time, s.
+        time: f64,
+        /// Particle id.
+        particle: u32,
+        /// Position x, m.
+        x: f64,
+        /// Position y, m.
+        y: f64,
+    },
+    /// An observer (output) failed.
+    #[error("output failed: {0}")]
+    Observer(ObserverError),
+}
+
+/// Wall-clock time spent in each phase of the step, accumulated over the run, s.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PhaseTimes {
+    /// Cell grid (binning).
+    pub grid: f64,
+    /// Neighbour lists.
+    pub neighbours: f64,
+    /// Boundary-particle assignments and motion.
+    pub boundaries: f64,
+    /// Correction matrices and Laplacian normalisation.
+    pub correction: f64,
+    /// Total/artificial stress and sound speeds.
+    pub stress_prep: f64,
+    /// Momentum equation.
+    pub momentum: f64,
+    /// Velocity gradient.
+    pub kinematics: f64,
+    /// Constitutive update, volume and density.
+    pub constitutive: f64,
+    /// Kick, drift and bookkeeping.
+    pub integration: f64,
+}
+
+/// Per-step derived quantities, kept between steps to avoid reallocation.
+#[derive(Debug, Default)]
+pub struct Workspace {
+    /// Cell grid at `x^n`.
+    pub grid: CellGrid,
+    /// Neighbour lists at `x^n`.
+    pub neighbours: NeighbourList,
+    /// Correction matrices `L` (all particles; identity for boundary particles).
+    pub correction: Vec<Mat2>,
+    /// Laplacian normalisation `K_i` (real particles).
+    pub laplacian_norm: Vec<f64>,
+    /// Velocity gradient results (real particles).
+    pub kinematics: Vec<Kinematics>,
+    /// Total stress σ' − p_w I (all particles).
+    pub total_stress: Vec<Sym3>,
+    /// Artificial stress R (all particles).
+    pub artificial_stress: Vec<Sym3>,
+    /// `σ L` per particle for the momentum equation (all particles).
+    pub stress_correction: Vec<Mat2>,
+    /// Skeleton P-wave speed (all particles), m/s.
+    pub sound_speed: Vec<f64>,
+    /// Scratch acceleration buffer (real particles).
+    pub acceleration: Vec<Vec2>,
+    /// Number of identity-correction fallbacks in the last evaluation.
+    pub correction_fallbacks: usize,
+    /// Accumulated phase timings.
+    pub timings: PhaseTimes,
+}
+
+/// A model ready to run.
+#[derive(Debug)]
+pub struct Simulation {
+    /// Particle data.
+    pub particles: Particles,
+    /// Material table.
+    pub materials: Vec<Material>,
+    /// Boundary conditions that own boundary particles.
+    pub boundaries: Vec<Box<dyn BoundaryCondition>>,
+    /// Periodicity in x, if the lateral sides are periodic.
+    pub periodic: Option<PeriodicX>,
+    /// Kernel.
+    pub kernel: CubicSpline,
+    /// Settings.
+    pub settings: Settings,
+    /// Derived per-step data.
+    pub work: Workspace,
+    /// Simulated time since the start of the run, s.
+    pub time: f64,
+    /// Steps taken since the start of the run.
+    pub step: u64,
+    /// The previous time step (0 before the first step of a stage), s.
+    pub(crate) dt_prev: f64,
+}
+
+/// Number of boundary-particle layers needed for a full kernel support at the first row of
+/// real particles (3 for h = 1.2 Δx, 4 for h = 1.5 Δx; theory.md 6.1).
+pub fn boundary_layers(smoothing_ratio: f64) -> usize {
+    (2.0 * smoothing_ratio).floor() as usize + 1
+}
+
+/// Applies the K0 geostatic stress of [`InitialStress::K0`] to the real particles, which were
+/// created row by row from `lat`.
+fn initialise_k0(particles: &mut Particles, lat: &Lattice, materials: &[Material], g: f64) {
+    let dx = lat.spacing;
+    // Walk every column from the top down, accumulating the overburden.
+    let mut index = vec![usize::MAX; lat.nx * lat.ny];
+    let mut k = 0;
+    for j in 0..lat.ny {
+        for i in 0..lat.nx {
+            if lat.cells[j * lat.nx + i].is_some() {
+                index[j * lat.nx + i] = k;
+                k += 1;
+            }
+        }
+    }
+    for i in 0..lat.nx {
+        let mut above = 0.0;
+        for j in (0..lat.ny).rev() {
+            let Some(m) = lat.cells[j * lat.nx + i] else {
+                continue;
+            };
+            let mat = &materials[m as usize];
+            let weight = mat.density * g * dx;
+            let sv = above + 0.5 * weight;
+            above += weight;
+            let p = index[j * lat.nx + i];
+            let stress = Sym3::new(-mat.k0 * sv, -sv, -mat.k0 * sv, 0.0);
+            particles.stress[p] = stress;
+            particles.model_state[p] = mat
+                .model
+                .initial_state(&geosph_core::sign::to_model(stress));
+        }
+    }
+}
+
+impl Simulation {
+    /// Builds particles and boundaries from a model description.
+    pub fn build(spec: ModelSpec) -> Result<Simulation, SimulationError> {
+        let lat = &spec.lattice;
+        let dx = lat.spacing;
+        let settings = spec.settings.clone();
+        if (spec.left == SideCondition::Periodic) != (spec.right == SideCondition::Periodic) {
+            return Err(SimulationError::Invalid(
+                "periodic sides must be periodic on both the left and the right".into(),
+            ));
+        }
+        if spec.base == SideCondition::Periodic {
+            return Err(SimulationError::Invalid(
+                "the base cannot be periodic".into(),
+            ));
+        }
+        let kernel = CubicSpline::new(settings.smoothing_length);
+        let periodic = (spec.left == SideCondition::Periodic).then_some(PeriodicX {
+            x_min: lat.origin.x,
+            width: lat.nx as f64 * dx,
+        });
+        if let Some(p) = periodic {
+            if p.width < kernel.support() + dx {
+                return Err(SimulationError::Invalid(format!(
+                    "a periodic domain must be at least 2h + dx = {:.3} m wide (it is {:.3} m)",
+                    kernel.support() + dx,
+                    p.width
+                )));
+            }
+        }
+        let mut particles = Particles::default();
+        let vol = dx * dx;
+        let push = |particles: &mut Particles, pos: Vec2, m: u16| {
+            let mat = &spec.materials[m as usize];
+            let state = mat.model.initial_state(&Sym3::ZERO);
+            particles.push(pos, vol, mat.density, m, Sym3::ZERO, state)
+        };
+        for j in 0..lat.ny as isize {
+            for i in 0..lat.nx as isize {
+                if let Some(m) = lat.get(i, j) {
+                    push(&mut particles, lat.centre(i, j), m);
+                }
+            }
+        }
+        particles.n_real = particles.len();
+        if particles.n_real == 0 {
+            return Err(SimulationError::Invalid(
+                "the model has no particles".into(),
+            ));
+        }
+        if spec.initial_stress == InitialStress::K0 {
+            initialise_k0(&mut particles, lat, &spec.materials, settings.gravity);
+        }
+        let nl = boundary_layers(settings.smoothing_length / dx) as isize;
+        let (nx, ny) = (lat.nx as isize, lat.ny as isize);
+        let mut boundaries: Vec<Box<dyn BoundaryCondition>> = Vec::new();
+        let wall_kind = |c: SideCondition| match c {
+            SideCondition::Wall(k) => Some(k),
+            _ => None,
+        };
+        let left_line = lat.origin.x;
+        let right_line = lat.origin.x + nx as f64 * dx;
+        let lateral = (
+            wall_kind(spec.left).map(|_| left_line),
+            wall_kind(spec.right).map(|_| right_line),
+        );
+        // Lateral walls: one row of nl particles beside every occupied edge cell.
+        for (side, cond, columns, edge) in [
+            (Side::Left, spec.left, (-nl..0).collect::<Vec<_>>(), 0),
+            (
+                Side::Right,
+                spec.right,
+                (nx..nx + nl).collect::<Vec<_>>(),
+                nx - 1,
+            ),
+        ] {
+            let Some(kind) = wall_kind(cond) else {
+                continue;
+            };
+            let start = particles.len();
+            for j in 0..ny {
+                if let Some(m) = lat.get(edge, j) {
+                    for &i in &columns {
+                        push(&mut particles, lat.centre(i, j), m);
+                    }
+                }
+            }
+            let line = if side == Side::Left {
+                left_line
+            } else {
+                right_line
+            };
+            boundaries.push(Box::new(Wall::new(
+                side,
+                kind,
+                line,
+                (None, None),
+                start..particles.len(),
+            )));
+        }
+        if let Some(kind) = wall_kind(spec.base) {
+            let start = particles.len();
+            let mut columns: Vec<isize> = Vec::new();
+            if lateral.0.is_some() && lat.get(0, 0).is_some() {
+                columns.extend(-nl..0);
+            }
+            columns.extend(0..nx);
+            if lateral.1.is_some() && lat.get(nx - 1, 0).is_some() {
+                columns.extend(nx..nx + nl);
+            }
+            for j in -nl..0 {
+                for &i in &columns {
+                    let m = lat.get(i.clamp(0, nx - 1), 0);
+                    if let Some(m) = m {
+                        push(&mut particles, lat.centre(i, j), m);
+                    }
+                }
+            }
+            let mut wall = Wall::new(
+                Side::Base,
+                kind,
+                lat.origin.y,
+                lateral,
+                start..particles.len(),
+            );
+            if let Some((motion, component)) = spec.base_motion.clone() {
+                wall = wall.with_motion(motion, component);
+            }
+            boundaries.push(Box::new(wall));
+        }
+        let n = particles.len();
+        let n_real = particles.n_real;
+        let work = Workspace {
+            correction: vec![Mat2::IDENTITY; n],
+            laplacian_norm: vec![1.0; n_real],
+            kinematics: vec![Kinematics::default(); n_real],
+            total_stress: vec![Sym3::ZERO; n],
+            artificial_stress: vec![Sym3::ZERO; n],
+            stress_correction: vec![Mat2::ZERO; n],
+            sound_speed: vec![0.0; n],
+            acceleration: vec![Vec2::ZERO; n_real],
+            ..Workspace::default()
+        };
+        Ok(Simulation {
+            particles,
+            materials: spec.materials,
+            boundaries,
+            periodic,
+            kernel,
+            settings,
+            work,
+            time: 0.0,
+            step: 0,
+            dt_prev: 0.0,
+        })
+    }
+
+    /// Number of real particles of each material.
+    pub fn particles_per_material(&self) -> Vec<usize> {
+        let mut counts = vec![0; self.materials.len()];
+        for &m in &self.particles.material[..self.particles.n_real] {
+            counts[m as usize] += 1;
+        }
+        counts
+    }
+
+    /// Applies the switch into a stage (theory.md 4.3): at the start of a dynamic stage that
+    /// follows a geostatic one, velocities, accelerations and displacements are reset.
+    fn begin_stage(&mut self, stage: &Stage, previous: Option<&Stage>) {
+        let after_geostatic =
+            previous.is_some_and(|p| matches!(p.kind, StageKind::Geostatic { .. }));
+        let p = &mut self.particles;
+        if after_geostatic {
+            // The static state is kept; the motion of the settling phase is not.
+            p.velocity.fill(Vec2::ZERO);
+            p.velocity_half.fill(Vec2::ZERO);
+            p.acceleration.fill(Vec2::ZERO);
+            self.dt_prev = 0.0;
+        }
+        if previous.is_none() || after_geostatic {
+            p.displacement.fill(Vec2::ZERO);
+            p.reference_position.copy_from_slice(&p.position);
+            p.strain.fill(Sym3::ZERO);
+        }
+        for b in &mut self.boundaries {
+            b.begin_stage(&stage.kind);
+        }
+    }
+
+    /// Runs the stages in order, reporting to `observer`.
+    pub fn run(
+        &mut self,
+        stages: &[Stage],
+        observer: &mut dyn Observer,
+    ) -> Result<Vec<StageReport>, SimulationError> {
+        let mut reports = Vec::new();
+        for (k, stage) in stages.iter().enumerate() {
+            self.begin_stage(stage, k.checked_sub(1).map(|p| &stages[p]));
+            observer
+                .stage_started(self, k)
+                .map_err(SimulationError::Observer)?;
+            let report = self.run_stage(k, stage, observer)?;
+            observer
+                .stage_finished(self, k, &report)
+                .map_err(SimulationError::Observer)?;
+            reports.push(report);
+        }
+        Ok(reports)
+    }
+
+    fn run_stage(
+        &mut self,
+        index: usize,
+        stage: &Stage,
+        observer: &mut dyn Observer,
+    ) -> Result<StageReport, SimulationError> {
+        let start_time = self.time;
+        let start_step = self.step;
+        let (damping, equilibrium) = match &stage.kind {
+            StageKind::Geostatic {
+                damping,
+                equilibrium,
+            } => (*damping, *equilibrium),
+            StageKind::Dynamic => (0.0, None),
+        };
+        let mut ke_peak: f64 = 0.0;
+        let mut dt_range = (f64::INFINITY, 0.0f64);
+        let mut fallbacks = 0usize;
+        loop {
+            let stage_time = self.time - start_time;
+            let dt = self.evaluate(stage_time, damping, &stage.stabilisation)?;
+            fallbacks = fallbacks.max(self.work.correction_fallbacks);
+            let ke = self.particles.kinetic_energy();
+            ke_peak = ke_peak.max(ke);
+            let max_speed = self.particles.max_speed();
+            // Stop on time with a tolerance of a small fraction of a step, so that round-off in
+            // the accumulated time never adds a needless extra step.
+            let time_up = stage_time >= stage.duration - 1e-6 * dt;
+            let settled = equilibrium.is_some_and(|e| {
+                ke_peak > 0.0 && ke <= e.kinetic_energy_ratio * ke_peak && max_speed <= e.max_speed
+            });
+            let last = time_up || settled;
+            let view = StepView {
+                sim: self,
+                stage: index,
+                time: self.time,
+                stage_time,
+                step: self.step,
+                dt,
+                last_in_stage: last,
+            };
+            observer.observe(&view).map_err(SimulationError::Observer)?;
+            if last {
+                let steps = self.step - start_step;
+                return Ok(StageReport {
+                    name: stage.name.clone(),
+                    steps,
+                    start_time,
+                    end_time: self.time,
+                    end: if settled && !time_up {
+                        StageEnd::Equilibrium
+                    } else {
+                        StageEnd::Duration
+                    },
+                    kinetic_energy_ratio: if ke_peak > 0.0 { ke / ke_peak } else { 0.0 },
+                    max_speed,
+                    time_step_range: if steps > 0 { dt_range } else { (dt, dt) },
+                    correction_fallbacks: fallbacks,
+                });
+            }
+            // Do not step past the end of the stage.
+            let dt = dt.min(stage.duration - stage_time).max(1e-12 * dt);
+            dt_range = (dt_range.0.min(dt), dt_range.1.max(dt));
+            self.advance(stage_time, dt)?;
+        }
+    }
+}

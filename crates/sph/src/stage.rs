@@ -1,0 +1,82 @@
+//! Stages of an analysis (theory.md 4.3, 7.1): a damped geostatic stage that brings the model to
+//! equilibrium under gravity, then dynamic stages that shake it. What differs between stages is
+//! this description, not branches scattered through the time loop.
+
+use crate::stabilisation::StabilisationParams;
+
+/// Convergence test of a geostatic stage (theory.md 7.1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Equilibrium {
+    /// Stop when the kinetic energy falls below this fraction of its peak in the stage (–).
+    pub kinetic_energy_ratio: f64,
+    /// ... and the largest particle speed is below this, m/s.
+    pub max_speed: f64,
+}
+
+impl Default for Equilibrium {
+    fn default() -> Self {
+        Equilibrium {
+            kinetic_energy_ratio: 1e-6,
+            max_speed: 1e-5,
+        }
+    }
+}
+
+/// What a stage does.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StageKind {
+    /// Gravity loading with velocity-proportional damping `−c_d v` to equilibrium.
+    Geostatic {
+        /// Damping coefficient c_d, 1/s.
+        damping: f64,
+        /// Stop criterion; `None` runs for the full duration.
+        equilibrium: Option<Equilibrium>,
+    },
+    /// Dynamic analysis: no artificial damping, base motion applied.
+    Dynamic,
+}
+
+/// One stage of the analysis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stage {
+    /// Name used in logs and output.
+    pub name: String,
+    /// What the stage does.
+    pub kind: StageKind,
+    /// Duration (the maximum duration for a geostatic stage with an equilibrium test), s.
+    pub duration: f64,
+    /// Stabilisation coefficients in this stage.
+    pub stabilisation: StabilisationParams,
+}
+
+/// Why a stage ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StageEnd {
+    /// Its duration elapsed.
+    Duration,
+    /// The equilibrium criterion was met.
+    Equilibrium,
+}
+
+/// What happened in a stage.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StageReport {
+    /// Stage name.
+    pub name: String,
+    /// Time steps taken.
+    pub steps: u64,
+    /// Simulated time at the start of the stage, s.
+    pub start_time: f64,
+    /// Simulated time at the end of the stage, s.
+    pub end_time: f64,
+    /// Why it ended.
+    pub end: StageEnd,
+    /// Kinetic energy at the end divided by its peak in the stage (–).
+    pub kinetic_energy_ratio: f64,
+    /// Largest particle speed at the end, m/s.
+    pub max_speed: f64,
+    /// Smallest and largest time step of the stage, s.
+    pub time_step_range: (f64, f64),
+    /// Largest number of particles that used the identity correction matrix in one step.
+    pub correction_fallbacks: usize,
+}
