@@ -17,9 +17,10 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
-/// Cost of one (real + boundary) particle-step measured on the quickstart case with 2 threads
-/// on the reference 2-core machine; used only for the run-time estimate of `check`.
-const NS_PER_PARTICLE_STEP: f64 = 450.0;
+/// Cost of one (real + boundary) particle-step of an elastic model, measured on the quickstart
+/// case on the reference 2-core machine (970 ns with 1 thread, 670 ns with 2); used only for
+/// the run-time estimate of `check`.
+const NS_PER_PARTICLE_STEP: [f64; 2] = [970.0, 670.0];
 
 #[derive(Parser)]
 #[command(
@@ -319,12 +320,17 @@ fn check(case: &Path) -> Result<(), Failure> {
         bytes as f64 / (1 << 20) as f64,
         pairs
     );
-    let seconds = steps_total * n_total as f64 * NS_PER_PARTICLE_STEP * 1e-9 * 2.0
-        / rayon::current_num_threads().max(1) as f64;
+    let threads = rayon::current_num_threads();
+    let ns = if threads >= 2 {
+        NS_PER_PARTICLE_STEP[1] * 2.0 / threads as f64
+    } else {
+        NS_PER_PARTICLE_STEP[0]
+    };
+    let seconds = steps_total * n_total as f64 * ns * 1e-9;
     println!(
         "estimated run time: {} on {} thread(s) (at most; geostatic stages may stop earlier)",
         progress::format_duration(seconds),
-        rayon::current_num_threads()
+        threads
     );
     Ok(())
 }

@@ -97,16 +97,58 @@ pub fn from_text(
     stem: &str,
 ) -> Result<Plan, InputError> {
     let case: Case = toml::from_str(text).map_err(|e| {
-        let location = e.span().map(|s| line_column(text, s.start));
+        let message = e.message().trim().to_string();
+        let offset = e
+            .span()
+            .map(|s| refine_unknown_field(text, s.start, &message));
         InputError {
             file: source.to_path_buf(),
-            location,
-            key: None,
-            message: e.message().trim().to_string(),
+            location: offset.map(|o| line_column(text, o)),
+            key: offset.and_then(|o| key_on_line(text, o)),
+            message,
         }
     })?;
     let ctx = Ctx { text, source };
     build(&ctx, case, base_dir, stem)
+}
+
+/// The key assigned on the line of `offset`, when `offset` points into its value (so that a
+/// type error names the key it concerns).
+fn key_on_line(text: &str, offset: usize) -> Option<String> {
+    let start = text[..offset].rfind('\n').map_or(0, |k| k + 1);
+    let line = &text[start..];
+    let eq = line.find('=')?;
+    if start + eq >= offset || line[..eq].contains('[') {
+        return None;
+    }
+    let key = line[..eq].trim();
+    (!key.is_empty() && !key.contains(char::is_whitespace)).then(|| key.to_string())
+}
+
+/// For tables parsed through a tagged enum the parser reports an unknown field at the start of
+/// the table; move the location to the offending key itself (the first line of that table that
+/// assigns it).
+fn refine_unknown_field(text: &str, start: usize, message: &str) -> usize {
+    let Some(name) = message
+        .strip_prefix("unknown field `")
+        .and_then(|r| r.split('`').next())
+    else {
+        return start;
+    };
+    let mut offset = start;
+    for (k, line) in text[start..].split_inclusive('\n').enumerate() {
+        let t = line.trim_start();
+        if k > 0 && t.starts_with('[') {
+            break;
+        }
+        if let Some(rest) = t.strip_prefix(name) {
+            if rest.trim_start().starts_with('=') {
+                return offset + (line.len() - t.len());
+            }
+        }
+        offset += line.len();
+    }
+    start
 }
 
 struct Ctx<'a> {
@@ -336,9 +378,6 @@ fn build(ctx: &Ctx<'_>, case: Case, base_dir: &Path, stem: &str) -> Result<Plan,
                     ctx.finite(&rk("polygon").idx(i), v[1])?;
                 }
                 let poly: Vec<Vec2> = p.iter().map(|v| Vec2::new(v[0], v[1])).collect();
-                if geometry::signed_area(&poly).abs() <= 1e-12 * (d.x[1] - d.x[0]).powi(2) {
-                    return Err(ctx.err(rk("polygon"), "the polygon is empty (zero area)"));
-                }
                 if let Some((a, b)) = geometry::self_intersection(&poly) {
                     return Err(ctx.err(
                         rk("polygon"),
@@ -348,6 +387,9 @@ fn build(ctx: &Ctx<'_>, case: Case, base_dir: &Path, stem: &str) -> Result<Plan,
                             b + 1
                         ),
                     ));
+                }
+                if geometry::signed_area(&poly).abs() <= 1e-12 * (d.x[1] - d.x[0]).powi(2) {
+                    return Err(ctx.err(rk("polygon"), "the polygon is empty (zero area)"));
                 }
                 (poly, "polygon")
             }

@@ -1,0 +1,164 @@
+//! End-to-end tests of the `geosph` program: exit codes, error messages, `init`, `check` and a
+//! small `run` whose outputs are read back.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn geosph(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_geosph"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("cannot start geosph")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A small elastic column: 2 m × 5 m at 0.5 m (40 particles), geostatic then a short shake.
+const TINY: &str = r#"
+[domain]
+x = [0.0, 2.0]
+y = [0.0, 5.0]
+spacing = 0.5
+
+[[material]]
+name = "soil"
+model = "linear-elastic"
+density = 1800.0
+young_modulus = 40e6
+poisson_ratio = 0.35
+
+[[region]]
+material = "soil"
+rectangle = [[0.0, 0.0], [2.0, 5.0]]
+
+[boundaries]
+left = "periodic"
+right = "periodic"
+base = "fixed"
+
+[motion]
+type = "ricker"
+amplitude = 0.05
+peak_frequency = 10.0
+
+[[stage]]
+kind = "geostatic"
+duration = 0.2
+until = "duration"
+
+[[stage]]
+kind = "dynamic"
+duration = 0.2
+
+[[probe]]
+name = "top"
+position = [1.0, 4.75]
+
+[output]
+interval = 0.05
+probe_interval = 0.01
+"#;
+
+#[test]
+fn missing_case_file_exits_with_code_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = geosph(&["check", "nope.toml"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("nope.toml: case file not found"),
+        "{}",
+        stderr(&o)
+    );
+    let o = geosph(&["run", "nope.toml"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn bad_value_exits_with_code_2_and_names_file_line_and_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = TINY.replace("poisson_ratio = 0.35", "poisson_ratio = 0.55");
+    std::fs::write(dir.path().join("bad.toml"), &text).unwrap();
+    let o = geosph(&["check", "bad.toml"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    let line = text.lines().position(|l| l.contains("0.55")).unwrap() + 1;
+    let msg = stderr(&o);
+    assert!(msg.contains(&format!("bad.toml:{line}:")), "{msg}");
+    assert!(msg.contains("material[1].poisson_ratio"), "{msg}");
+    assert!(!msg.contains("panicked"), "{msg}");
+}
+
+#[test]
+fn init_writes_a_template_that_checks() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = geosph(&["init", "mine"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.path().join("mine.toml").exists());
+    let o = geosph(&["init", "mine"], dir.path());
+    assert_eq!(o.status.code(), Some(2), "init must not overwrite");
+    let o = geosph(&["check", "mine.toml"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        out.contains("valid") && out.contains("time step") && out.contains("estimated run time"),
+        "{out}"
+    );
+}
+
+#[test]
+fn the_shipped_quickstart_case_checks() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let o = geosph(&["check", "cases/quickstart.toml"], &root);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("3720 real"), "{out}");
+}
+
+#[test]
+fn run_writes_snapshots_probes_and_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("tiny.toml"), TINY).unwrap();
+    let o = geosph(&["run", "tiny.toml", "--threads", "2"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = dir.path().join("tiny_out");
+    // Summary.
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["status"], "completed");
+    assert_eq!(summary["particles"], 40);
+    assert!(summary["steps"].as_u64().unwrap() > 100);
+    assert!(summary["particle_steps_per_second"].as_f64().unwrap() > 0.0);
+    // The .pvd lists every snapshot and every listed file exists and is a VTU file.
+    let pvd = std::fs::read_to_string(out.join("tiny.pvd")).unwrap();
+    let files: Vec<&str> = pvd
+        .lines()
+        .filter_map(|l| l.split("file=\"").nth(1).and_then(|r| r.split('"').next()))
+        .collect();
+    assert_eq!(files.len() as u64, summary["snapshots"].as_u64().unwrap());
+    assert!(files.len() >= 9, "{} snapshots", files.len()); // 0.4 s at 0.05 s, plus stage ends
+    for f in &files {
+        let bytes = std::fs::read(out.join(f)).unwrap();
+        assert!(bytes.starts_with(b"<?xml"), "{f}");
+        let head = String::from_utf8_lossy(&bytes[..2000.min(bytes.len())]).into_owned();
+        assert!(head.contains("NumberOfPoints=\"40\""), "{f}");
+        assert!(head.contains("Name=\"sigma_yy\""), "{f}");
+    }
+    // Probe history: header plus one row per 0.01 s of shaking.
+    let csv = std::fs::read_to_string(out.join("probes/top.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert!(
+        lines
+            .next()
+            .unwrap()
+            .starts_with("time,x,y,ux,uy,vx,vy,ax,ay")
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert!((20..=22).contains(&rows.len()), "{} rows", rows.len());
+    assert_eq!(rows[0][0], 0.0);
+    // The pulse reached the top: the probe moved horizontally.
+    assert!(rows.iter().any(|r| r[5].abs() > 1e-3), "no motion recorded");
+}
