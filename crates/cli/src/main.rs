@@ -314,10 +314,11 @@ fn check(case: &Path) -> Result<(), Failure> {
         );
     }
     let pairs = sim.work.neighbours.pair_count();
-    let bytes = n_total * 260 + pairs * std::mem::size_of::<geosph_sph::neighbours::Pair>();
+    let bytes = sim.memory_bytes();
     println!(
-        "memory: about {:.1} MiB ({} neighbour pairs)",
+        "memory: about {:.1} MiB for the solver ({} bytes per particle, {} neighbour pairs)",
         bytes as f64 / (1 << 20) as f64,
+        bytes / n_total,
         pairs
     );
     let threads = rayon::current_num_threads();

@@ -162,3 +162,33 @@ fn run_writes_snapshots_probes_and_summary() {
     // The pulse reached the top: the probe moved horizontally.
     assert!(rows.iter().any(|r| r[5].abs() > 1e-3), "no motion recorded");
 }
+
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    // The whole pipeline (solver, probes, snapshots) run with 1 and with 2 threads: the last
+    // snapshot and the probe history must be byte-for-byte identical.
+    let mut outputs = Vec::new();
+    for threads in ["1", "2"] {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("tiny.toml"), TINY).unwrap();
+        let o = geosph(
+            &["run", "tiny.toml", "-q", "--threads", threads],
+            dir.path(),
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        let out = dir.path().join("tiny_out");
+        let pvd = std::fs::read_to_string(out.join("tiny.pvd")).unwrap();
+        let last = pvd
+            .lines()
+            .filter_map(|l| l.split("file=\"").nth(1).and_then(|r| r.split('"').next()))
+            .last()
+            .unwrap()
+            .to_string();
+        outputs.push((
+            std::fs::read(out.join(&last)).unwrap(),
+            std::fs::read(out.join("probes/top.csv")).unwrap(),
+        ));
+    }
+    assert!(outputs[0].0 == outputs[1].0, "last snapshot differs");
+    assert!(outputs[0].1 == outputs[1].1, "probe history differs");
+}

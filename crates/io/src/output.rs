@@ -209,6 +209,7 @@ struct ProbeState {
     position: Vec2,
     writer: std::io::BufWriter<std::fs::File>,
     path: PathBuf,
+    lost: bool,
 }
 
 /// Per-stage flags: `true` where the stage is dynamic.
@@ -245,6 +246,7 @@ impl ProbeWriter {
                 position: p.position,
                 writer,
                 path,
+                lost: false,
             });
         }
         Ok(ProbeWriter {
@@ -289,11 +291,24 @@ impl Observer for ProbeWriter {
         let due = t >= self.next_time - 0.5 * view.dt || view.last_in_stage;
         for p in &mut self.probes {
             let Some(s) = view.sim.sample(p.position) else {
-                return Err(format!(
-                    "probe `{}` at ({:.3}, {:.3}) m has left the material",
-                    p.name, p.position.x, p.position.y
-                )
-                .into());
+                // The material has moved away from the probe (a detached surface point): record
+                // empty values and keep the probe where it is rather than stopping the run.
+                if due {
+                    writeln!(
+                        p.writer,
+                        "{t:.6},{:.6},{:.6},nan,nan,nan,nan,nan,nan,nan,nan,nan,nan,nan,nan",
+                        p.position.x, p.position.y
+                    )
+                    .map_err(|e| format!("cannot write {}: {e}", p.path.display()))?;
+                }
+                if !p.lost {
+                    p.lost = true;
+                    eprintln!(
+                        "warning: probe `{}` at ({:.3}, {:.3}) m has no particle within 2h at t = {t:.4} s; its values are NaN from now on",
+                        p.name, p.position.x, p.position.y
+                    );
+                }
+                continue;
             };
             if due {
                 let st = s.stress;

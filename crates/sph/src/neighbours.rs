@@ -282,6 +282,15 @@ impl NeighbourList {
         self.n == 0
     }
 
+    /// Bytes held by the lists.
+    pub fn bytes(&self) -> usize {
+        self.chunks
+            .iter()
+            .map(|c| c.capacity() * std::mem::size_of::<Pair>())
+            .sum::<usize>()
+            + self.offsets.iter().map(|o| o.capacity() * 4).sum::<usize>()
+    }
+
     /// Total number of pairs.
     pub fn pair_count(&self) -> usize {
         self.chunks.iter().map(|c| c.len()).sum()

@@ -398,6 +398,28 @@ impl Simulation {
         })
     }
 
+    /// Bytes held by the particle arrays, the per-step workspace and the neighbour lists.
+    pub fn memory_bytes(&self) -> usize {
+        use std::mem::size_of;
+        let p = &self.particles;
+        let per_particle = size_of::<u32>()
+            + 6 * size_of::<Vec2>()
+            + 2 * size_of::<Sym3>()
+            + 4 * size_of::<f64>()
+            + size_of::<u16>()
+            + size_of::<geosph_materials::AnyState>();
+        let w = &self.work;
+        let work = w.correction.capacity() * size_of::<Mat2>()
+            + w.stress_correction.capacity() * size_of::<Mat2>()
+            + w.laplacian_norm.capacity() * size_of::<f64>()
+            + w.kinematics.capacity() * size_of::<Kinematics>()
+            + (w.total_stress.capacity() + w.artificial_stress.capacity()) * size_of::<Sym3>()
+            + w.sound_speed.capacity() * size_of::<f64>()
+            + w.acceleration.capacity() * size_of::<Vec2>()
+            + p.len() * (size_of::<u32>() + size_of::<Vec2>());
+        p.len() * per_particle + work + w.neighbours.bytes()
+    }
+
     /// Number of real particles of each material.
     pub fn particles_per_material(&self) -> Vec<usize> {
         let mut counts = vec![0; self.materials.len()];
