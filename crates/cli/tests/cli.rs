@@ -180,8 +180,8 @@ fn results_do_not_depend_on_the_thread_count() {
         let pvd = std::fs::read_to_string(out.join("tiny.pvd")).unwrap();
         let last = pvd
             .lines()
-            .filter_map(|l| l.split("file=\"").nth(1).and_then(|r| r.split('"').next()))
-            .last()
+            .rev()
+            .find_map(|l| l.split("file=\"").nth(1).and_then(|r| r.split('"').next()))
             .unwrap()
             .to_string();
         outputs.push((
