@@ -198,8 +198,24 @@ fn run(
     };
     let wall = start.elapsed().as_secs_f64();
     progress.finish();
-    if !quiet || std::env::var_os("GEOSPH_TIMINGS").is_some() {
-        eprintln!("phase timings (s): {:?}", sim.work.timings);
+    if !quiet {
+        let t = &sim.work.timings;
+        let phases = [
+            ("neighbours", t.grid + t.neighbours),
+            ("correction", t.correction),
+            ("stress prep", t.stress_prep),
+            ("momentum", t.momentum),
+            ("kinematics", t.kinematics),
+            ("constitutive", t.constitutive),
+            ("boundaries", t.boundaries),
+            ("integration", t.integration),
+        ];
+        let total: f64 = phases.iter().map(|p| p.1).sum::<f64>().max(1e-12);
+        let list: Vec<String> = phases
+            .iter()
+            .map(|(n, v)| format!("{n} {v:.1} s ({:.0} %)", 100.0 * v / total))
+            .collect();
+        eprintln!("time per phase: {}", list.join(", "));
     }
     let flush = probes.flush();
     let counts = sim.particles_per_material();
