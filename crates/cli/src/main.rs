@@ -54,6 +54,18 @@ enum Command {
         /// Case file (TOML).
         case: PathBuf,
     },
+    /// Run a laboratory test on one material point (triaxial, simple shear, strain path) and
+    /// write its history as CSV; cyclic tests print a one-line JSON summary on stdout.
+    Element {
+        /// Element-test spec (TOML, see docs/element-tests.md).
+        spec: PathBuf,
+        /// Output CSV file (default: <spec stem>.csv beside the spec).
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+        /// Also draw the classic views of the test into this PNG file.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+    },
     /// Write a commented template case file to start from.
     Init {
         /// Name of the new case (writes NAME.toml; default `case`).
@@ -87,6 +99,9 @@ fn main() -> ExitCode {
         } => run(case.as_deref(), output.as_deref(), threads, quiet),
         Command::Check { case } => check(&case),
         Command::Init { name, force } => init(name.as_deref(), force),
+        Command::Element { spec, output, plot } => {
+            element(&spec, output.as_deref(), plot.as_deref())
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -380,4 +395,91 @@ fn init(name: Option<&str>, force: bool) -> Result<(), Failure> {
         path.display()
     );
     Ok(())
+}
+
+fn element(spec: &Path, output: Option<&Path>, plot: Option<&Path>) -> Result<(), Failure> {
+    use geosph_materials::element::{ElementError, ShearControl, Test};
+    let plan = geosph_io::element_spec::load(spec)?;
+    let out = output
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| spec.with_file_name(format!("{}.csv", plan.name)));
+    let (history, failure) = match plan.test.run() {
+        Ok(h) => (h, None),
+        Err(f) => {
+            let f = *f;
+            if let ElementError::Invalid(m) = &f.error {
+                return Err(Failure::Input(format!("{}: {m}", spec.display())));
+            }
+            (f.history, Some(f.error))
+        }
+    };
+    geosph_io::element_spec::write_csv(&history, &out)
+        .with_context(|| format!("cannot write {}", out.display()))
+        .map_err(Failure::Run)?;
+    eprintln!(
+        "{} test `{}` ({}): {} rows written to {}",
+        plan.spec.test.kind_name(),
+        plan.name,
+        plan.test.model.name(),
+        history.rows.len(),
+        out.display()
+    );
+    if let Some(png) = plot {
+        let title = match &plan.test.test {
+            Test::StrainPath { .. } => {
+                format!("{}: strain path ({})", plan.name, plan.test.model.name())
+            }
+            t => format!(
+                "{}: {} {} ({})",
+                plan.name,
+                drainage_name(t),
+                plan.spec.test.kind_name(),
+                plan.test.model.name()
+            ),
+        };
+        geosph_io::plot::plot_element(&history, &plan.test.test, &plan.test.model, &title, png)
+            .map_err(|e| Failure::Run(e.into()))?;
+        eprintln!("plot written to {}", png.display());
+    }
+    if let Test::SimpleShear { control, .. } = &plan.test.test {
+        let s = history.cyclic_summary();
+        let json = serde_json::json!({
+            "test": "simple-shear",
+            "drainage": drainage_name(&plan.test.test),
+            "control": match control {
+                ShearControl::Stress { .. } => "stress",
+                ShearControl::Strain { .. } => "strain",
+            },
+            "cycles_to_ru_0_95": s.cycles_to_ru,
+            "cycles_to_gamma_3pct": s.cycles_to_gamma,
+            "final_ru": s.final_ru,
+            "cycles": s.cycles,
+            "end": match (&failure, history.end) {
+                (Some(_), _) => "failed",
+                (None, Some(e)) => e.as_str(),
+                (None, None) => "failed",
+            },
+        });
+        println!("{json}");
+    }
+    match failure {
+        None => Ok(()),
+        Some(e) => Err(Failure::Run(anyhow::anyhow!(
+            "{}: {e} (the {} rows before it are in {})",
+            plan.source.display(),
+            history.rows.len(),
+            out.display()
+        ))),
+    }
+}
+
+fn drainage_name(test: &geosph_materials::element::Test) -> &'static str {
+    use geosph_materials::element::{Drainage, Test};
+    match test {
+        Test::StrainPath { .. } => "prescribed-strain",
+        t => match t.drainage() {
+            Drainage::Undrained => "undrained",
+            Drainage::Drained => "drained",
+        },
+    }
 }

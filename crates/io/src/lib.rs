@@ -1,13 +1,16 @@
 //! File formats and output of geosph: the case file (TOML) and its validation, geometry to
-//! particles, ParaView VTU/PVD snapshots, probe CSV histories and the run summary.
+//! particles, ParaView VTU/PVD snapshots, probe CSV histories, the run summary, element-test
+//! specs with their CSV histories, and PNG plots.
 //!
 //! The case file is parsed once here, at the edge; the solver only receives typed values.
 
 pub mod case;
+pub mod element_spec;
 pub mod error;
 pub mod geometry;
 pub mod output;
 pub mod plan;
+pub mod plot;
 pub mod summary;
 pub mod templates;
 pub mod vtu;

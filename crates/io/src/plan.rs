@@ -6,7 +6,10 @@ use crate::case::*;
 use crate::error::{InputError, KeyPath, line_column, locate};
 use crate::geometry;
 use geosph_core::Vec2;
-use geosph_materials::{AnyModel, LinearElastic};
+use geosph_materials::{
+    AnyModel, LinearElastic, Mcc, MccParams, Sanisand, SanisandNumerics, SanisandParams,
+    SemifluidParams,
+};
 use geosph_motion::{Component, Motion, Ricker, SinePulse};
 use geosph_sph::boundary::walls::WallKind;
 use geosph_sph::lattice::Lattice;
@@ -96,20 +99,96 @@ pub fn from_text(
     base_dir: &Path,
     stem: &str,
 ) -> Result<Plan, InputError> {
-    let case: Case = toml::from_str(text).map_err(|e| {
-        let message = e.message().trim().to_string();
-        let offset = e
-            .span()
-            .map(|s| refine_unknown_field(text, s.start, &message));
-        InputError {
-            file: source.to_path_buf(),
-            location: offset.map(|o| line_column(text, o)),
-            key: offset.and_then(|o| key_on_line(text, o)),
-            message,
-        }
-    })?;
+    let case: Case = toml::from_str(text).map_err(|e| parse_error(text, source, &e))?;
     let ctx = Ctx { text, source };
     build(&ctx, case, base_dir, stem)
+}
+
+/// Turns a TOML parse or schema error into an [`InputError`] at the offending key.
+pub(crate) fn parse_error(text: &str, source: &Path, e: &toml::de::Error) -> InputError {
+    let message = e.message().trim().to_string();
+    let offset = e.span().map(|s| {
+        let o = refine_unknown_field(text, s.start, &message);
+        refine_invalid_type(text, o, &message)
+    });
+    InputError {
+        file: source.to_path_buf(),
+        location: offset.map(|o| line_column(text, o)),
+        key: offset.and_then(|o| key_on_line(text, o)),
+        message,
+    }
+}
+
+/// The first line of `text`, trimmed.
+fn first_line(text: &str) -> &str {
+    text.lines().next().unwrap_or("").trim()
+}
+
+/// True when `line` opens another table of the array of tables opened by `header`
+/// (`[[material]]`): errors in any element of an array are reported at its first header.
+fn same_array_header(header: &str, line: &str) -> bool {
+    header.starts_with("[[") && line.trim().starts_with(header)
+}
+
+/// For tables parsed through a tagged enum the parser reports a value of the wrong type at the
+/// start of the table; move the location to the value in that table that the message quotes
+/// (`invalid type: string "a", expected f64`).
+fn refine_invalid_type(text: &str, start: usize, message: &str) -> usize {
+    let Some(found) = message
+        .strip_prefix("invalid type: ")
+        .and_then(|r| r.rsplit_once(", expected "))
+        .map(|(f, _)| f.trim())
+    else {
+        return start;
+    };
+    if !text[start..].starts_with('[') {
+        return start;
+    }
+    let literal = |prefix: &str| {
+        found
+            .strip_prefix(prefix)
+            .map(|r| r.trim().trim_matches('`').to_string())
+    };
+    let matches = |v: &toml_edit::Value| -> bool {
+        use toml_edit::Value as V;
+        match v {
+            V::String(s) => literal("string ").is_some_and(|l| l == format!("{:?}", s.value())),
+            V::Boolean(b) => literal("boolean ").is_some_and(|l| l == b.value().to_string()),
+            V::Integer(i) => literal("integer ").is_some_and(|l| l == i.value().to_string()),
+            V::Float(f) => literal("floating point ")
+                .and_then(|l| l.parse::<f64>().ok())
+                .is_some_and(|l| l == *f.value()),
+            V::Array(_) => found == "sequence",
+            V::InlineTable(_) => found == "map",
+            V::Datetime(_) => false,
+        }
+    };
+    let header = first_line(&text[start..]);
+    let mut offset = start;
+    for (k, line) in text[start..].split_inclusive('\n').enumerate() {
+        let t = line.trim_start();
+        if k > 0 && t.starts_with('[') && !same_array_header(header, t) {
+            break;
+        }
+        if let Some(eq) = t
+            .find('=')
+            .filter(|_| k > 0 && !t.starts_with('[') && !t.starts_with('#'))
+        {
+            let rest = &t[eq + 1..];
+            let doc = format!("v = {rest}");
+            let hit = doc
+                .parse::<toml_edit::DocumentMut>()
+                .ok()
+                .and_then(|d| d.get("v").and_then(|i| i.as_value()).map(matches))
+                .unwrap_or(false);
+            if hit {
+                let pad = rest.len() - rest.trim_start().len();
+                return offset + (line.len() - t.len()) + eq + 1 + pad;
+            }
+        }
+        offset += line.len();
+    }
+    start
 }
 
 /// The key assigned on the line of `offset`, when `offset` points into its value (so that a
@@ -135,10 +214,11 @@ fn refine_unknown_field(text: &str, start: usize, message: &str) -> usize {
     else {
         return start;
     };
+    let header = first_line(&text[start..]);
     let mut offset = start;
     for (k, line) in text[start..].split_inclusive('\n').enumerate() {
         let t = line.trim_start();
-        if k > 0 && t.starts_with('[') {
+        if k > 0 && t.starts_with('[') && !same_array_header(header, t) {
             break;
         }
         if let Some(rest) = t.strip_prefix(name) {
@@ -151,13 +231,16 @@ fn refine_unknown_field(text: &str, start: usize, message: &str) -> usize {
     start
 }
 
-struct Ctx<'a> {
-    text: &'a str,
-    source: &'a Path,
+/// The text and name of an input file, for errors that point into it.
+pub(crate) struct Ctx<'a> {
+    /// The file's text.
+    pub(crate) text: &'a str,
+    /// The file (as named in messages).
+    pub(crate) source: &'a Path,
 }
 
 impl Ctx<'_> {
-    fn err(&self, path: KeyPath, message: impl Into<String>) -> InputError {
+    pub(crate) fn err(&self, path: KeyPath, message: impl Into<String>) -> InputError {
         let location = locate(self.text, &path).map(|o| line_column(self.text, o));
         InputError {
             file: self.source.to_path_buf(),
@@ -167,7 +250,7 @@ impl Ctx<'_> {
         }
     }
 
-    fn finite(&self, path: &KeyPath, v: f64) -> Result<f64, InputError> {
+    pub(crate) fn finite(&self, path: &KeyPath, v: f64) -> Result<f64, InputError> {
         if v.is_finite() {
             Ok(v)
         } else {
@@ -175,7 +258,7 @@ impl Ctx<'_> {
         }
     }
 
-    fn positive(&self, path: KeyPath, v: f64, unit: &str) -> Result<f64, InputError> {
+    pub(crate) fn positive(&self, path: KeyPath, v: f64, unit: &str) -> Result<f64, InputError> {
         self.finite(&path, v)?;
         if v > 0.0 {
             Ok(v)
@@ -184,7 +267,7 @@ impl Ctx<'_> {
         }
     }
 
-    fn non_negative(&self, path: KeyPath, v: f64) -> Result<f64, InputError> {
+    pub(crate) fn non_negative(&self, path: KeyPath, v: f64) -> Result<f64, InputError> {
         self.finite(&path, v)?;
         if v >= 0.0 {
             Ok(v)
@@ -193,7 +276,7 @@ impl Ctx<'_> {
         }
     }
 
-    fn range(
+    pub(crate) fn range(
         &self,
         path: KeyPath,
         v: f64,
@@ -211,33 +294,310 @@ impl Ctx<'_> {
 }
 
 fn material(ctx: &Ctx<'_>, k: usize, spec: &MaterialSpec) -> Result<Material, InputError> {
-    let at = |key: &str| KeyPath::root("material").idx(k).key(key);
+    let table = KeyPath::root("material").idx(k);
+    let Some(name) = spec.name() else {
+        return Err(ctx.err(table, "missing field `name`"));
+    };
+    let Some(density) = spec.density() else {
+        return Err(ctx.err(table, "missing field `density`"));
+    };
+    let density = ctx.positive(table.clone().key("density"), density, "kg/m³")?;
+    let built = material_model(ctx, &table, spec)?;
+    Ok(Material {
+        name: name.to_string(),
+        model: built.model,
+        density,
+        k0: built.k0,
+    })
+}
+
+/// A constitutive model built from a material table, with its at-rest ratio.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct BuiltModel {
+    /// The model.
+    pub(crate) model: AnyModel,
+    /// At-rest ratio K0 (theory.md 7.2).
+    pub(crate) k0: f64,
+}
+
+/// Validates the model keys of the material table at `table` and builds the model. Shared by
+/// case files (`material[k]`) and element specs (`material`).
+pub(crate) fn material_model(
+    ctx: &Ctx<'_>,
+    table: &KeyPath,
+    spec: &MaterialSpec,
+) -> Result<BuiltModel, InputError> {
+    let at = |key: &str| table.clone().key(key);
+    let poisson = |key: &str, nu: f64| -> Result<f64, InputError> {
+        let nu = ctx.finite(&at(key), nu)?;
+        if nu > -1.0 && nu < 0.5 {
+            Ok(nu)
+        } else {
+            Err(ctx.err(
+                at(key),
+                format!("Poisson's ratio must lie in (-1, 0.5), found {nu}"),
+            ))
+        }
+    };
+    let k0_or = |k0: Option<f64>, default: f64| -> Result<f64, InputError> {
+        match k0 {
+            Some(v) => ctx.positive(at("k0"), v, ""),
+            None => Ok(default),
+        }
+    };
     match spec {
         MaterialSpec::LinearElastic(m) => {
-            let density = ctx.positive(at("density"), m.density, "kg/m³")?;
             let e = ctx.positive(at("young_modulus"), m.young_modulus, "Pa")?;
-            let nu = ctx.finite(&at("poisson_ratio"), m.poisson_ratio)?;
-            if !(nu > -1.0 && nu < 0.5) {
-                return Err(ctx.err(
-                    at("poisson_ratio"),
-                    format!("Poisson's ratio must lie in (-1, 0.5), found {nu}"),
-                ));
-            }
-            let k0 = match m.k0 {
-                Some(v) => ctx.positive(at("k0"), v, "")?,
-                None => nu / (1.0 - nu),
-            };
-            Ok(Material {
-                name: m.name.clone(),
+            let nu = poisson("poisson_ratio", m.poisson_ratio)?;
+            Ok(BuiltModel {
                 model: AnyModel::LinearElastic(LinearElastic {
                     young_modulus: e,
                     poisson_ratio: nu,
                 }),
-                density,
-                k0,
+                k0: k0_or(m.k0, nu / (1.0 - nu))?,
+            })
+        }
+        MaterialSpec::Mcc(m) => {
+            let kappa = ctx.positive(at("kappa"), m.kappa, "")?;
+            let lambda = ctx.positive(at("lambda"), m.lambda, "")?;
+            if lambda <= kappa {
+                return Err(ctx.err(
+                    at("lambda"),
+                    format!("lambda must be greater than kappa = {kappa}, found {lambda}"),
+                ));
+            }
+            let mm = match (m.m, m.phi) {
+                (Some(v), None) => {
+                    let v = ctx.positive(at("M"), v, "")?;
+                    if v >= 3.0 {
+                        return Err(ctx.err(at("M"), format!("M must be < 3, found {v}")));
+                    }
+                    v
+                }
+                (None, Some(phi)) => {
+                    let phi = ctx.finite(&at("phi"), phi)?;
+                    if !(phi > 0.0 && phi < 90.0) {
+                        return Err(ctx.err(
+                            at("phi"),
+                            format!("the friction angle must lie in (0, 90) degrees, found {phi}"),
+                        ));
+                    }
+                    MccParams::m_from_friction_angle(phi)
+                }
+                (Some(_), Some(_)) => {
+                    return Err(ctx.err(at("phi"), "give exactly one of `M` and `phi`, not both"));
+                }
+                (None, None) => {
+                    return Err(ctx.err(
+                        table.clone(),
+                        "missing field `M` or `phi` (give exactly one)",
+                    ));
+                }
+            };
+            let e0 = ctx.positive(at("void_ratio"), m.void_ratio, "")?;
+            let ocr = match m.ocr {
+                Some(v) => ctx.finite(&at("ocr"), v).and_then(|v| {
+                    if v >= 1.0 {
+                        Ok(v)
+                    } else {
+                        Err(ctx.err(at("ocr"), format!("OCR must be >= 1, found {v}")))
+                    }
+                })?,
+                None => 1.0,
+            };
+            let mut params = MccParams::new(kappa, lambda, mm, e0, ocr);
+            if let Some(nu) = m.nu {
+                params.nu = poisson("nu", nu)?;
+            }
+            if let Some(v) = m.p_min {
+                params.p_min = ctx.positive(at("p_min"), v, "Pa")?;
+            }
+            if let Some(v) = m.pc_min {
+                params.pc_min = ctx.non_negative(at("pc_min"), v)?;
+            }
+            let nu = params.nu;
+            Ok(BuiltModel {
+                model: AnyModel::Mcc(Mcc { params }),
+                k0: k0_or(m.k0, nu / (1.0 - nu))?,
+            })
+        }
+        MaterialSpec::Sanisand(m) | MaterialSpec::SanisandSf(m) => {
+            let is_sf = matches!(spec, MaterialSpec::SanisandSf(_));
+            let (model, k0) = sanisand_model(ctx, table, m, is_sf)?;
+            Ok(BuiltModel {
+                model,
+                k0: k0_or(m.k0, k0)?,
             })
         }
     }
+}
+
+fn sanisand_model(
+    ctx: &Ctx<'_>,
+    table: &KeyPath,
+    m: &SanisandSpec,
+    is_sf: bool,
+) -> Result<(AnyModel, f64), InputError> {
+    let at = |key: &str| table.clone().key(key);
+    let pos = |key: &str, v: f64| ctx.positive(at(key), v, "");
+    let nonneg = |key: &str, v: f64| ctx.non_negative(at(key), v);
+    let g0 = pos("G0", m.g0)?;
+    let nu = ctx.finite(&at("nu"), m.nu)?;
+    if !(nu > -1.0 && nu < 0.5) {
+        return Err(ctx.err(
+            at("nu"),
+            format!("Poisson's ratio must lie in (-1, 0.5), found {nu}"),
+        ));
+    }
+    let m_c = pos("M", m.m_c)?;
+    if m_c >= 3.0 {
+        return Err(ctx.err(at("M"), format!("M must be < 3, found {m_c}")));
+    }
+    let c = ctx.finite(&at("c"), m.c)?;
+    if !(c > 0.0 && c <= 1.0) {
+        return Err(ctx.err(
+            at("c"),
+            format!("c = M_e/M_c must lie in (0, 1], found {c}"),
+        ));
+    }
+    let lambda_c = nonneg("lambda_c", m.lambda_c)?;
+    let e_c_ref = pos("e_c_ref", m.e_c_ref)?;
+    let xi = pos("xi", m.xi)?;
+    let cone = pos("m", m.m)?;
+    if cone >= c * m_c {
+        return Err(ctx.err(
+            at("m"),
+            format!(
+                "the yield-cone size m must be smaller than c·M = {:.4}, found {cone}",
+                c * m_c
+            ),
+        ));
+    }
+    let void_ratio = pos("void_ratio", m.void_ratio)?;
+    if void_ratio >= 2.97 {
+        return Err(ctx.err(
+            at("void_ratio"),
+            format!("the void ratio must be < 2.97 (elastic law of DM04), found {void_ratio}"),
+        ));
+    }
+    let h0 = pos("h0", m.h0)?;
+    let c_h = nonneg("c_h", m.c_h)?;
+    if c_h * void_ratio >= 1.0 {
+        return Err(ctx.err(
+            at("c_h"),
+            format!(
+                "c_h · e0 must be < 1 (the hardening is ∝ 1 − c_h e), found {c_h} · {void_ratio}"
+            ),
+        ));
+    }
+    let n_b = nonneg("n_b", m.n_b)?;
+    let a0 = nonneg("A0", m.a0)?;
+    let n_d = nonneg("n_d", m.n_d)?;
+    let z_max = nonneg("z_max", m.z_max)?;
+    let c_z = nonneg("c_z", m.c_z)?;
+    let p_at = match m.p_at {
+        Some(v) => ctx.positive(at("p_at"), v, "Pa")?,
+        None => geosph_core::constants::ATMOSPHERIC_PRESSURE,
+    };
+    let fraction = |key: &str, v: f64| -> Result<f64, InputError> {
+        let v = ctx.finite(&at(key), v)?;
+        if v > 0.0 && v <= 1.0 {
+            Ok(v)
+        } else {
+            Err(ctx.err(at(key), format!("must lie in (0, 1], found {v}")))
+        }
+    };
+    let mut numerics = SanisandNumerics::default();
+    if let Some(v) = m.stol {
+        numerics.stol = fraction("stol", v)?;
+    }
+    if let Some(v) = m.ftol {
+        numerics.ftol = fraction("ftol", v)?;
+    }
+    if let Some(v) = m.dt_min {
+        numerics.dt_min = fraction("dt_min", v)?;
+    }
+    if let Some(v) = m.max_substeps {
+        if v == 0 {
+            return Err(ctx.err(at("max_substeps"), "must be at least 1, found 0"));
+        }
+        numerics.max_substeps = v;
+    }
+    if let Some(v) = m.p_min_ratio {
+        numerics.p_min_ratio = pos("p_min_ratio", v)?;
+    }
+    if let Some(v) = m.p_r_ratio {
+        numerics.p_r_ratio = nonneg("p_r_ratio", v)?;
+    }
+    let sf_keys = [
+        ("x", m.x.is_some()),
+        ("c_l", m.c_l.is_some()),
+        ("p_th", m.p_th.is_some()),
+        ("f_l", m.f_l.is_some()),
+        ("n_l", m.n_l.is_some()),
+        ("c_r", m.c_r.is_some()),
+        ("sf_normalise", m.sf_normalise.is_some()),
+    ];
+    let sf = if is_sf {
+        let required = |key: &str, v: Option<f64>| -> Result<f64, InputError> {
+            match v {
+                Some(v) => ctx.non_negative(at(key), v),
+                None => Err(ctx.err(table.clone(), format!("missing field `{key}`"))),
+            }
+        };
+        Some(SemifluidParams {
+            x: required("x", m.x)?,
+            c_l: required("c_l", m.c_l)?,
+            p_th: match m.p_th {
+                Some(v) => ctx.positive(at("p_th"), v, "Pa")?,
+                None => 25e3,
+            },
+            f_l: match m.f_l {
+                Some(v) => ctx.range(at("f_l"), v, 0.0, 1.0, "f_l")?,
+                None => 0.01,
+            },
+            n_l: match m.n_l {
+                Some(v) => nonneg("n_l", v)?,
+                None => 8.0,
+            },
+            c_r: match m.c_r {
+                Some(v) => nonneg("c_r", v)?,
+                None => 0.0,
+            },
+            normalise: m.sf_normalise.unwrap_or(false),
+        })
+    } else {
+        if let Some((key, _)) = sf_keys.iter().find(|(_, present)| *present) {
+            return Err(ctx.err(
+                at(key),
+                "only a `sanisand-sf` material takes this key (use model = \"sanisand-sf\")",
+            ));
+        }
+        None
+    };
+    let params = SanisandParams {
+        g0,
+        nu,
+        m_c,
+        c,
+        lambda_c,
+        e_c_ref,
+        xi,
+        m: cone,
+        h0,
+        c_h,
+        n_b,
+        a0,
+        n_d,
+        z_max,
+        c_z,
+        p_at,
+        void_ratio,
+        numerics,
+    };
+    // theory.md 7.2: K0 = 1 − sin φ_cs with sin φ_cs = 3M / (6 + M).
+    let k0 = 1.0 - 3.0 * m_c / (6.0 + m_c);
+    Ok((AnyModel::Sanisand(Sanisand { params, sf }), k0))
 }
 
 fn build(ctx: &Ctx<'_>, case: Case, base_dir: &Path, stem: &str) -> Result<Plan, InputError> {
@@ -312,11 +672,13 @@ fn build(ctx: &Ctx<'_>, case: Case, base_dir: &Path, stem: &str) -> Result<Plan,
     }
     let mut materials = Vec::new();
     for (k, m) in case.materials.iter().enumerate() {
-        if case.materials[..k].iter().any(|o| o.name() == m.name()) {
-            return Err(ctx.err(
-                KeyPath::root("material").idx(k).key("name"),
-                format!("material name `{}` is used twice", m.name()),
-            ));
+        if let Some(name) = m.name() {
+            if case.materials[..k].iter().any(|o| o.name() == Some(name)) {
+                return Err(ctx.err(
+                    KeyPath::root("material").idx(k).key("name"),
+                    format!("material name `{name}` is used twice"),
+                ));
+            }
         }
         materials.push(material(ctx, k, m)?);
     }

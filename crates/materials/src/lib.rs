@@ -9,8 +9,15 @@
 //! dispatch once per call to the monomorphised implementation. A new material is one new file
 //! implementing the trait plus one variant in each enum.
 
+pub mod element;
 pub mod linear_elastic;
+pub mod mcc;
 pub mod model;
+pub mod sanisand;
 
 pub use linear_elastic::LinearElastic;
+pub use mcc::{Mcc, MccParams, MccState};
 pub use model::{AnyModel, AnyState, ConstitutiveModel, ElasticModuli, MaterialError};
+pub use sanisand::{
+    CutOff, Sanisand, SanisandNumerics, SanisandParams, SanisandState, SemifluidParams,
+};

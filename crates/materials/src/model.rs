@@ -1,6 +1,8 @@
 //! The constitutive-model interface and the enum that dispatches to each model.
 
 use crate::linear_elastic::LinearElastic;
+use crate::mcc::Mcc;
+use crate::sanisand::Sanisand;
 use geosph_core::Sym3;
 
 /// Current tangent elastic moduli of a material point, Pa.
@@ -30,6 +32,12 @@ pub enum MaterialError {
         /// Which quantity was not finite.
         what: &'static str,
     },
+    /// The model's update is not available yet (development stub).
+    #[error("{model}: stress update not implemented")]
+    NotImplemented {
+        /// Model name.
+        model: &'static str,
+    },
     /// Substepping needed more substeps than allowed.
     #[error("{model}: stress integration did not converge within {substeps} substeps")]
     TooManySubsteps {
@@ -37,6 +45,22 @@ pub enum MaterialError {
         model: &'static str,
         /// Substeps attempted.
         substeps: usize,
+    },
+    /// The return mapping failed even on the smallest substep the model allows.
+    #[error("{model}: return mapping failed on a substep of {fraction:e} of the increment")]
+    ReturnMappingFailed {
+        /// Model name.
+        model: &'static str,
+        /// Length of the failing substep as a fraction of the whole increment.
+        fraction: f64,
+    },
+    /// A parameter or an input state variable is outside the model's domain.
+    #[error("{model}: invalid {what}")]
+    InvalidInput {
+        /// Model name.
+        model: &'static str,
+        /// What is invalid, and the admissible range.
+        what: &'static str,
     },
 }
 
@@ -73,6 +97,11 @@ pub trait ConstitutiveModel: Send + Sync {
 
     /// Current tangent elastic moduli (for wave speeds and the time step).
     fn elastic_moduli(&self, stress: &Sym3, state: &Self::State) -> ElasticModuli;
+
+    /// Current void ratio, for models that track it.
+    fn void_ratio(&self, _state: &Self::State) -> Option<f64> {
+        None
+    }
 }
 
 /// Any constitutive model of geosph.
@@ -80,6 +109,10 @@ pub trait ConstitutiveModel: Send + Sync {
 pub enum AnyModel {
     /// Isotropic linear elasticity.
     LinearElastic(LinearElastic),
+    /// Modified Cam Clay.
+    Mcc(Mcc),
+    /// SANISAND or SANISAND-Sf.
+    Sanisand(Sanisand),
 }
 
 /// The state of any constitutive model; the variant always matches the particle's model.
@@ -87,28 +120,45 @@ pub enum AnyModel {
 pub enum AnyState {
     /// State of [`LinearElastic`] (none).
     LinearElastic(<LinearElastic as ConstitutiveModel>::State),
+    /// State of [`Mcc`].
+    Mcc(<Mcc as ConstitutiveModel>::State),
+    /// State of [`Sanisand`].
+    Sanisand(<Sanisand as ConstitutiveModel>::State),
+}
+
+/// Calls `$body` with `$m` bound to the concrete model (and `$s` to its state).
+macro_rules! dispatch {
+    ($self:expr, $m:ident => $body:expr) => {
+        match $self {
+            AnyModel::LinearElastic($m) => $body,
+            AnyModel::Mcc($m) => $body,
+            AnyModel::Sanisand($m) => $body,
+        }
+    };
+    ($self:expr, $state:expr, $m:ident, $s:ident => $body:expr) => {
+        match ($self, $state) {
+            (AnyModel::LinearElastic($m), AnyState::LinearElastic($s)) => $body,
+            (AnyModel::Mcc($m), AnyState::Mcc($s)) => $body,
+            (AnyModel::Sanisand($m), AnyState::Sanisand($s)) => $body,
+            _ => panic!("material state does not match its model"),
+        }
+    };
 }
 
 impl AnyModel {
     /// Model name as used in case files.
     pub fn name(&self) -> &'static str {
-        match self {
-            AnyModel::LinearElastic(m) => m.name(),
-        }
+        dispatch!(self, m => m.name())
     }
 
     /// Names of the scalar state variables of this model.
     pub fn state_names(&self) -> &'static [&'static str] {
-        match self {
-            AnyModel::LinearElastic(m) => m.state_names(),
-        }
+        dispatch!(self, m => m.state_names())
     }
 
     /// Scalar state variables of `state` into `out`.
     pub fn state_values(&self, state: &AnyState, out: &mut [f64]) {
-        match (self, state) {
-            (AnyModel::LinearElastic(m), AnyState::LinearElastic(s)) => m.state_values(s, out),
-        }
+        dispatch!(self, state, m, s => m.state_values(s, out))
     }
 
     /// Initial state at `stress` (compression positive).
@@ -118,6 +168,8 @@ impl AnyModel {
                 m.initial_state(stress);
                 AnyState::LinearElastic(())
             }
+            AnyModel::Mcc(m) => AnyState::Mcc(m.initial_state(stress)),
+            AnyModel::Sanisand(m) => AnyState::Sanisand(m.initial_state(stress)),
         }
     }
 
@@ -129,18 +181,17 @@ impl AnyModel {
         state: &mut AnyState,
         dstrain: &Sym3,
     ) -> Result<(), MaterialError> {
-        match (self, state) {
-            (AnyModel::LinearElastic(m), AnyState::LinearElastic(s)) => {
-                m.update(stress, s, dstrain)
-            }
-        }
+        dispatch!(self, state, m, s => m.update(stress, s, dstrain))
     }
 
     /// Tangent elastic moduli.
     #[inline]
     pub fn elastic_moduli(&self, stress: &Sym3, state: &AnyState) -> ElasticModuli {
-        match (self, state) {
-            (AnyModel::LinearElastic(m), AnyState::LinearElastic(s)) => m.elastic_moduli(stress, s),
-        }
+        dispatch!(self, state, m, s => m.elastic_moduli(stress, s))
+    }
+
+    /// Current void ratio, if the model tracks one.
+    pub fn void_ratio(&self, state: &AnyState) -> Option<f64> {
+        dispatch!(self, state, m, s => m.void_ratio(s))
     }
 }
