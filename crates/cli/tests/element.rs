@@ -169,3 +169,58 @@ fn a_model_failure_exits_1_after_writing_the_rows_so_far() {
     assert_eq!(csv.lines().next(), Some(HEADER));
     assert_eq!(csv.lines().count(), 1 + 3, "initial state + 2 steps");
 }
+
+/// Every element spec shipped in `cases/element/` runs, and the two cyclic ones give the
+/// behaviour the docs describe (SANISAND: liquefaction then bounded cyclic mobility; SANISAND-Sf:
+/// the same onset, then flow to the shear-strain stop).
+#[test]
+fn shipped_element_specs_run_and_show_the_documented_behaviour() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../cases/element");
+    let dir = tempfile::tempdir().unwrap();
+    let mut summaries = std::collections::BTreeMap::new();
+    for entry in std::fs::read_dir(&root).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().and_then(|e| e.to_str()) != Some("toml") {
+            continue;
+        }
+        let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+        let csv = dir.path().join(format!("{name}.csv"));
+        let o = Command::new(env!("CARGO_BIN_EXE_geosph"))
+            .args([
+                "element",
+                path.to_str().unwrap(),
+                "-o",
+                csv.to_str().unwrap(),
+            ])
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let text = std::fs::read_to_string(&csv).unwrap();
+        assert!(
+            !text.contains("NaN") && !text.contains("inf"),
+            "{name}: non-finite values"
+        );
+        let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
+        if let Some(line) = stdout.lines().find(|l| l.starts_with('{')) {
+            summaries.insert(
+                name,
+                serde_json::from_str::<serde_json::Value>(line).unwrap(),
+            );
+        }
+    }
+    let dm04 = &summaries["liquefiable_cyclic_simple_shear"];
+    let n = dm04["cycles_to_ru_0_95"].as_f64().unwrap();
+    assert!((2.5..3.5).contains(&n), "SANISAND cycles to ru 0.95: {n}");
+    assert_eq!(
+        dm04["end"], "completed",
+        "SANISAND must not flow: cyclic mobility"
+    );
+    assert!(dm04["cycles_to_gamma_3pct"].is_null());
+    let sf = &summaries["liquefiable_sf_cyclic_simple_shear"];
+    assert_eq!(sf["end"], "max-shear-strain");
+    assert!(sf["cycles_to_gamma_3pct"].as_f64().unwrap() < 3.0);
+}

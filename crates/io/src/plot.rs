@@ -181,6 +181,10 @@ pub fn render_png_bytes(figure: &Figure) -> Result<Vec<u8>, PlotError> {
         let mut enc = png::Encoder::new(&mut out, w, h);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
+        // Line art compresses well: the best deflate level with adaptive filtering keeps the
+        // figures committed to the docs small.
+        enc.set_compression(png::Compression::Best);
+        enc.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
         let mut writer = enc.write_header().map_err(draw_err)?;
         writer.write_image_data(&buf).map_err(draw_err)?;
         writer.finish().map_err(draw_err)?;
