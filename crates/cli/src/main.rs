@@ -320,7 +320,26 @@ fn check(case: &Path) -> Result<(), Failure> {
     for (m, c) in sim.materials.iter().zip(sim.particles_per_material()) {
         println!("  {:<20} {:>9} particles ({})", m.name, c, m.model.name());
     }
-    println!("time step: {dt:.4e} s (CFL {})", plan.model.settings.cfl);
+    let limits = sim.time_step_limits();
+    let limit = if plan.model.settings.fixed_time_step.is_some() {
+        "fixed in [solver]".to_string()
+    } else if limits.diffusion < limits.cfl {
+        format!(
+            "pore-pressure diffusion limit, D = {:.3e} m²/s; CFL limit {:.4e} s",
+            limits.largest_diffusivity, limits.cfl
+        )
+    } else if limits.diffusion.is_finite() {
+        format!(
+            "CFL limit, fastest wave {:.1} m/s; diffusion limit {:.4e} s",
+            limits.fastest_wave, limits.diffusion
+        )
+    } else {
+        format!("CFL limit, fastest wave {:.1} m/s", limits.fastest_wave)
+    };
+    println!(
+        "time step: {dt:.4e} s ({limit}; CFL number {})",
+        plan.model.settings.cfl
+    );
     let mut steps_total = 0.0;
     for s in &plan.stages {
         let steps = (s.duration / dt).ceil();
@@ -337,7 +356,7 @@ fn check(case: &Path) -> Result<(), Failure> {
                     "full duration"
                 }
             ),
-            StageKind::Dynamic => "dynamic".into(),
+            StageKind::Dynamic { .. } => "dynamic".into(),
         };
         println!(
             "stage `{}`: {:.3} s, up to {:.0} steps ({what})",

@@ -167,28 +167,122 @@ fn run_writes_snapshots_probes_and_summary() {
 fn results_do_not_depend_on_the_thread_count() {
     // The whole pipeline (solver, probes, snapshots) run with 1 and with 2 threads: the last
     // snapshot and the probe history must be byte-for-byte identical.
-    let mut outputs = Vec::new();
-    for threads in ["1", "2"] {
-        let dir = tempfile::tempdir().unwrap();
-        std::fs::write(dir.path().join("tiny.toml"), TINY).unwrap();
-        let o = geosph(
-            &["run", "tiny.toml", "-q", "--threads", threads],
-            dir.path(),
-        );
-        assert!(o.status.success(), "{}", stderr(&o));
-        let out = dir.path().join("tiny_out");
-        let pvd = std::fs::read_to_string(out.join("tiny.pvd")).unwrap();
-        let last = pvd
-            .lines()
-            .rev()
-            .find_map(|l| l.split("file=\"").nth(1).and_then(|r| r.split('"').next()))
-            .unwrap()
-            .to_string();
-        outputs.push((
-            std::fs::read(out.join(&last)).unwrap(),
-            std::fs::read(out.join("probes/top.csv")).unwrap(),
-        ));
+    for text in [TINY, TINY_SATURATED] {
+        let mut outputs = Vec::new();
+        for threads in ["1", "2"] {
+            let dir = tempfile::tempdir().unwrap();
+            std::fs::write(dir.path().join("tiny.toml"), text).unwrap();
+            let o = geosph(
+                &["run", "tiny.toml", "-q", "--threads", threads],
+                dir.path(),
+            );
+            assert!(o.status.success(), "{}", stderr(&o));
+            let out = dir.path().join("tiny_out");
+            let pvd = std::fs::read_to_string(out.join("tiny.pvd")).unwrap();
+            let last = pvd
+                .lines()
+                .rev()
+                .find_map(|l| l.split("file=\"").nth(1).and_then(|r| r.split('"').next()))
+                .unwrap()
+                .to_string();
+            outputs.push((
+                std::fs::read(out.join(&last)).unwrap(),
+                std::fs::read_dir(out.join("probes"))
+                    .unwrap()
+                    .map(|e| std::fs::read(e.unwrap().path()).unwrap())
+                    .collect::<Vec<_>>(),
+            ));
+        }
+        assert!(outputs[0].0 == outputs[1].0, "last snapshot differs");
+        assert!(outputs[0].1 == outputs[1].1, "probe history differs");
     }
-    assert!(outputs[0].0 == outputs[1].0, "last snapshot differs");
-    assert!(outputs[0].1 == outputs[1].1, "probe history differs");
+}
+
+/// A small saturated column (pore pressure integrated, drained surface, impermeable base).
+const TINY_SATURATED: &str = r#"
+[domain]
+x = [0.0, 2.0]
+y = [0.0, 5.0]
+spacing = 0.5
+initial_stress = "k0"
+
+[water]
+table = 5.0
+
+[[material]]
+name = "sand"
+model = "linear-elastic"
+density = 2000.0
+young_modulus = 40e6
+poisson_ratio = 0.3
+saturated = true
+permeability = 1e-4
+void_ratio = 0.8
+
+[[region]]
+material = "sand"
+rectangle = [[0.0, 0.0], [2.0, 5.0]]
+
+[boundaries]
+left = "periodic"
+right = "periodic"
+
+[motion]
+type = "ricker"
+amplitude = 0.05
+peak_frequency = 10.0
+
+[[stage]]
+kind = "geostatic"
+duration = 0.1
+until = "duration"
+
+[[stage]]
+kind = "dynamic"
+duration = 0.1
+
+[[probe]]
+name = "mid"
+position = [1.0, 2.25]
+
+[output]
+interval = 0.05
+probe_interval = 0.01
+"#;
+
+#[test]
+fn saturated_run_writes_pore_pressure_fields() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("sat.toml"), TINY_SATURATED).unwrap();
+    let o = geosph(&["run", "sat.toml", "-q"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = dir.path().join("sat_out");
+    let vtu = std::fs::read(out.join("snapshots/snap_000000.vtu")).unwrap();
+    let head = String::from_utf8_lossy(&vtu[..4000.min(vtu.len())]).into_owned();
+    for field in ["pore_pressure", "excess_pore_pressure", "ru", "porosity"] {
+        assert!(
+            head.contains(&format!("Name=\"{field}\"")),
+            "{field} missing"
+        );
+    }
+    let csv = std::fs::read_to_string(out.join("probes/mid.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(
+        header.ends_with("pore_pressure,excess_pore_pressure,ru,porosity"),
+        "{header}"
+    );
+    // The probe sits 2.75 m below the water table: hydrostatic pressure about 27 kPa.
+    let row: Vec<f64> = csv
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!(
+        (row[14] - 9810.0 * 2.75).abs() < 0.05 * 9810.0 * 2.75,
+        "p_w = {}",
+        row[14]
+    );
+    assert!((row[17] - 0.8 / 1.8).abs() < 1e-3, "porosity {}", row[17]);
 }

@@ -29,6 +29,9 @@ pub struct Case {
     /// Input motion applied at the base during dynamic stages.
     #[serde(default)]
     pub motion: Option<MotionSpec>,
+    /// Pore water and water table (needed by saturated materials).
+    #[serde(default)]
+    pub water: Option<WaterSpec>,
     /// Stages, run in order.
     #[serde(rename = "stage", default)]
     pub stages: Vec<StageSpec>,
@@ -100,6 +103,9 @@ pub struct Solver {
     pub cfl: f64,
     /// A fixed time step, s, overriding the CFL estimate (for experts; unstable if too large).
     pub time_step: Option<f64>,
+    /// Diffusion number C_d of the pore-pressure time-step limit C_d h² / D (default 0.1).
+    #[serde(default = "default_cfl")]
+    pub diffusion_number: f64,
     /// Linear artificial viscosity α_Π (theory.md 3.1), default for every stage.
     #[serde(default = "default_alpha")]
     pub artificial_viscosity: f64,
@@ -126,6 +132,7 @@ impl Default for Solver {
         Solver {
             cfl: default_cfl(),
             time_step: None,
+            diffusion_number: default_cfl(),
             artificial_viscosity: default_alpha(),
             artificial_viscosity_quadratic: 0.0,
             artificial_stress: default_eps_as(),
@@ -170,6 +177,26 @@ impl MaterialSpec {
         }
     }
 
+    /// Whether the material is saturated, and its permeability (m/s) if given.
+    pub fn hydraulics(&self) -> (bool, Option<f64>) {
+        match self {
+            MaterialSpec::LinearElastic(m) => (m.saturated, m.permeability),
+            MaterialSpec::Mcc(m) => (m.saturated, m.permeability),
+            MaterialSpec::Sanisand(m) | MaterialSpec::SanisandSf(m) => {
+                (m.saturated, m.permeability)
+            }
+        }
+    }
+
+    /// The initial void ratio, if the table gives one.
+    pub fn void_ratio(&self) -> Option<f64> {
+        match self {
+            MaterialSpec::LinearElastic(m) => m.void_ratio,
+            MaterialSpec::Mcc(m) => Some(m.void_ratio),
+            MaterialSpec::Sanisand(m) | MaterialSpec::SanisandSf(m) => Some(m.void_ratio),
+        }
+    }
+
     /// The model name as written in the file (`linear-elastic`, `mcc`, ...).
     pub fn model(&self) -> &'static str {
         match self {
@@ -189,12 +216,20 @@ pub struct LinearElasticSpec {
     pub name: Option<String>,
     /// Density, kg/m³ (required in a case file).
     pub density: Option<f64>,
+    /// Fully saturated (u–p) with the pore water of `[water]` (default false: dry or
+    /// single phase).
+    #[serde(default)]
+    pub saturated: bool,
+    /// Hydraulic conductivity k_w, m/s (required when saturated).
+    pub permeability: Option<f64>,
     /// Young's modulus E, Pa.
     pub young_modulus: f64,
     /// Poisson's ratio ν, in (−1, 0.5).
     pub poisson_ratio: f64,
     /// At-rest ratio K0 for `initial_stress = "k0"` and wall corrections (default ν/(1−ν)).
     pub k0: Option<f64>,
+    /// Initial void ratio e0 (–): required when saturated (porosity n0 = e0/(1+e0)).
+    pub void_ratio: Option<f64>,
 }
 
 /// Keys of an `mcc` (Modified Cam Clay) material; give exactly one of `M` and `phi`.
@@ -205,6 +240,12 @@ pub struct MccSpec {
     pub name: Option<String>,
     /// Density, kg/m³ (required in a case file).
     pub density: Option<f64>,
+    /// Fully saturated (u–p) with the pore water of `[water]` (default false: dry or
+    /// single phase).
+    #[serde(default)]
+    pub saturated: bool,
+    /// Hydraulic conductivity k_w, m/s (required when saturated).
+    pub permeability: Option<f64>,
     /// Swelling index κ (–).
     pub kappa: f64,
     /// Compression index λ (–), > κ.
@@ -237,6 +278,12 @@ pub struct SanisandSpec {
     pub name: Option<String>,
     /// Density, kg/m³ (required in a case file).
     pub density: Option<f64>,
+    /// Fully saturated (u–p) with the pore water of `[water]` (default false: dry or
+    /// single phase).
+    #[serde(default)]
+    pub saturated: bool,
+    /// Hydraulic conductivity k_w, m/s (required when saturated).
+    pub permeability: Option<f64>,
     /// Elastic shear constant G0 (–).
     #[serde(rename = "G0")]
     pub g0: f64,
@@ -329,6 +376,22 @@ pub struct Boundaries {
     /// Base (y = y_min): `fixed` (default), `free-slip` or `free`.
     #[serde(default = "default_base")]
     pub base: SideKind,
+    /// Pore-water condition of the left wall (default impermeable).
+    #[serde(default)]
+    pub left_drainage: DrainageSpec,
+    /// Pore-water condition of the right wall (default impermeable).
+    #[serde(default)]
+    pub right_drainage: DrainageSpec,
+    /// Pore-water condition of the base wall (default impermeable).
+    #[serde(default)]
+    pub base_drainage: DrainageSpec,
+    /// Pore-water condition of free surfaces of saturated soil (default drained).
+    #[serde(default = "default_surface_drainage")]
+    pub surface_drainage: DrainageSpec,
+}
+
+fn default_surface_drainage() -> DrainageSpec {
+    DrainageSpec::Drained
 }
 
 fn default_side() -> SideKind {
@@ -344,8 +407,53 @@ impl Default for Boundaries {
             left: default_side(),
             right: default_side(),
             base: default_base(),
+            left_drainage: DrainageSpec::Impermeable,
+            right_drainage: DrainageSpec::Impermeable,
+            base_drainage: DrainageSpec::Impermeable,
+            surface_drainage: DrainageSpec::Drained,
         }
     }
+}
+
+/// `[water]`: pore-water properties and the water table.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct WaterSpec {
+    /// Elevation of the water table, m: hydrostatic pore pressure γ_w (table − y) below it.
+    pub table: f64,
+    /// Bulk modulus K_w, Pa (default 2.2e9; the seed uses 1e9).
+    #[serde(default = "default_water_bulk")]
+    pub bulk_modulus: f64,
+    /// Unit weight γ_w, N/m³ (default 9810).
+    #[serde(default = "default_water_unit_weight")]
+    pub unit_weight: f64,
+    /// Density ρ_w, kg/m³ (default 1000).
+    #[serde(default = "default_water_density")]
+    pub density: f64,
+    /// Include the inertial seepage term of the pore-pressure equation (default true).
+    #[serde(default = "default_true")]
+    pub inertial_seepage: bool,
+}
+
+fn default_water_bulk() -> f64 {
+    2.2e9
+}
+fn default_water_unit_weight() -> f64 {
+    9810.0
+}
+fn default_water_density() -> f64 {
+    1000.0
+}
+
+/// Whether a boundary lets pore water through.
+#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum DrainageSpec {
+    /// No flow.
+    #[default]
+    Impermeable,
+    /// Pore pressure held hydrostatic: zero excess pore pressure.
+    Drained,
 }
 
 /// Kinds of side and base boundaries.
@@ -559,8 +667,11 @@ pub enum Field {
     MeanStress,
     /// Von Mises deviatoric stress q, Pa.
     DeviatoricStress,
-    /// Pore water pressure (compression positive), Pa.
+    /// Pore water pressure (compression positive), Pa; also the excess pore pressure over the
+    /// start of the stage and r_u.
     PorePressure,
+    /// Porosity (–).
+    Porosity,
     /// Density, kg/m³.
     Density,
     /// Accumulated strain since the start of the stage: eps_xx, eps_yy, eps_xy (tension
@@ -574,7 +685,7 @@ pub enum Field {
 
 impl Field {
     /// Every field, in output order.
-    pub const ALL: [Field; 11] = [
+    pub const ALL: [Field; 12] = [
         Field::Displacement,
         Field::Velocity,
         Field::Acceleration,
@@ -582,6 +693,7 @@ impl Field {
         Field::MeanStress,
         Field::DeviatoricStress,
         Field::PorePressure,
+        Field::Porosity,
         Field::Density,
         Field::Strain,
         Field::Material,

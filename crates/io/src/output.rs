@@ -11,6 +11,17 @@ use geosph_sph::stage::StageKind;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+/// Excess pore pressure ratio r_u = (p_w − p_w0) / σ'_v0 of particle `i` (0 for dry particles
+/// or a non-compressed reference, theory.md 2.6).
+pub fn excess_ratio(p: &geosph_sph::particles::Particles, i: usize) -> f64 {
+    let sv0 = p.vertical_stress_ref[i];
+    if p.hydraulic[i] == geosph_sph::particles::Hydraulic::Saturated && sv0 > 0.0 {
+        (p.pore_pressure[i] - p.pore_pressure_ref[i]) / sv0
+    } else {
+        0.0
+    }
+}
+
 /// Writes `snapshots/snap_NNNNNN.vtu` at a fixed simulated-time interval and keeps
 /// `<name>.pvd` up to date after every snapshot.
 pub struct SnapshotWriter {
@@ -119,10 +130,27 @@ impl SnapshotWriter {
                     components: 1,
                     values: scalar(&|i| p.stress[i].von_mises()),
                 }),
-                Field::PorePressure => arrays.push(DataArray {
-                    name: "pore_pressure",
+                Field::PorePressure => {
+                    arrays.push(DataArray {
+                        name: "pore_pressure",
+                        components: 1,
+                        values: scalar(&|i| p.pore_pressure[i]),
+                    });
+                    arrays.push(DataArray {
+                        name: "excess_pore_pressure",
+                        components: 1,
+                        values: scalar(&|i| p.pore_pressure[i] - p.pore_pressure_ref[i]),
+                    });
+                    arrays.push(DataArray {
+                        name: "ru",
+                        components: 1,
+                        values: scalar(&|i| excess_ratio(p, i)),
+                    });
+                }
+                Field::Porosity => arrays.push(DataArray {
+                    name: "porosity",
                     components: 1,
-                    values: scalar(&|i| p.pore_pressure[i]),
+                    values: scalar(&|i| p.porosity[i]),
                 }),
                 Field::Density => arrays.push(DataArray {
                     name: "density",
@@ -216,13 +244,12 @@ struct ProbeState {
 pub fn dynamic_flags(stages: &[geosph_sph::stage::Stage]) -> Vec<bool> {
     stages
         .iter()
-        .map(|s| matches!(s.kind, StageKind::Dynamic))
+        .map(|s| matches!(s.kind, StageKind::Dynamic { .. }))
         .collect()
 }
 
 /// CSV header of a probe file.
-pub const PROBE_HEADER: &str =
-    "time,x,y,ux,uy,vx,vy,ax,ay,sigma_xx,sigma_yy,sigma_zz,sigma_xy,mean_stress,pore_pressure";
+pub const PROBE_HEADER: &str = "time,x,y,ux,uy,vx,vy,ax,ay,sigma_xx,sigma_yy,sigma_zz,sigma_xy,mean_stress,pore_pressure,excess_pore_pressure,ru,porosity";
 
 impl ProbeWriter {
     /// Creates one CSV per probe in `dir/probes`; `dynamic[k]` tells whether stage `k` shakes.
@@ -296,7 +323,7 @@ impl Observer for ProbeWriter {
                 if due {
                     writeln!(
                         p.writer,
-                        "{t:.6},{:.6},{:.6},nan,nan,nan,nan,nan,nan,nan,nan,nan,nan,nan,nan",
+                        "{t:.6},{:.6},{:.6},nan,nan,nan,nan,nan,nan,nan,nan,nan,nan,nan,nan,nan,nan,nan",
                         p.position.x, p.position.y
                     )
                     .map_err(|e| format!("cannot write {}: {e}", p.path.display()))?;
@@ -314,7 +341,7 @@ impl Observer for ProbeWriter {
                 let st = s.stress;
                 writeln!(
                     p.writer,
-                    "{t:.6},{:.6},{:.6},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e}",
+                    "{t:.6},{:.6},{:.6},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e}",
                     p.position.x,
                     p.position.y,
                     s.displacement.x,
@@ -328,7 +355,10 @@ impl Observer for ProbeWriter {
                     st.zz,
                     st.xy,
                     -st.mean(),
-                    s.pore_pressure
+                    s.pore_pressure,
+                    s.excess_pore_pressure,
+                    s.ru,
+                    s.porosity
                 )
                 .map_err(|e| format!("cannot write {}: {e}", p.path.display()))?;
             }

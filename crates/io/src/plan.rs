@@ -13,10 +13,10 @@ use geosph_materials::{
 use geosph_motion::{Component, Motion, Ricker, SinePulse};
 use geosph_sph::boundary::walls::WallKind;
 use geosph_sph::lattice::Lattice;
-use geosph_sph::material::Material;
+use geosph_sph::material::{Material, Saturation, Water};
 use geosph_sph::stabilisation::StabilisationParams;
 use geosph_sph::stage::{Equilibrium, Stage, StageKind};
-use geosph_sph::{InitialStress, ModelSpec, Settings, SideCondition};
+use geosph_sph::{DrainedWalls, InitialStress, ModelSpec, Settings, SideCondition};
 use std::path::{Path, PathBuf};
 
 /// A probe ready to record.
@@ -293,7 +293,12 @@ impl Ctx<'_> {
     }
 }
 
-fn material(ctx: &Ctx<'_>, k: usize, spec: &MaterialSpec) -> Result<Material, InputError> {
+fn material(
+    ctx: &Ctx<'_>,
+    k: usize,
+    spec: &MaterialSpec,
+    water: Option<&Water>,
+) -> Result<Material, InputError> {
     let table = KeyPath::root("material").idx(k);
     let Some(name) = spec.name() else {
         return Err(ctx.err(table, "missing field `name`"));
@@ -303,11 +308,54 @@ fn material(ctx: &Ctx<'_>, k: usize, spec: &MaterialSpec) -> Result<Material, In
     };
     let density = ctx.positive(table.clone().key("density"), density, "kg/m³")?;
     let built = material_model(ctx, &table, spec)?;
+    let (saturated, permeability) = spec.hydraulics();
+    let saturated = if saturated {
+        let Some(w) = water else {
+            return Err(ctx.err(
+                table.clone().key("saturated"),
+                "a saturated material needs a [water] table (water table elevation and properties)",
+            ));
+        };
+        let Some(k) = permeability else {
+            return Err(ctx.err(
+                table.clone().key("saturated"),
+                "a saturated material needs `permeability` (hydraulic conductivity, m/s)",
+            ));
+        };
+        let k = ctx.non_negative(table.clone().key("permeability"), k)?;
+        let Some(e0) = spec.void_ratio() else {
+            return Err(ctx.err(
+                table.clone().key("saturated"),
+                "a saturated material needs `void_ratio` (initial porosity n0 = e0/(1+e0))",
+            ));
+        };
+        let e0 = ctx.positive(table.clone().key("void_ratio"), e0, "")?;
+        let sat = Saturation::from_mixture(k, density, e0, w.density);
+        if sat.solid_density <= w.density {
+            return Err(ctx.err(
+                table.clone().key("density"),
+                format!(
+                    "the mixture density {density} kg/m³ with void ratio {e0} gives a grain density of {:.0} kg/m³, not above water's",
+                    sat.solid_density
+                ),
+            ));
+        }
+        Some(sat)
+    } else {
+        if permeability.is_some() {
+            return Err(ctx.err(
+                table.clone().key("permeability"),
+                "`permeability` is only used by a saturated material (set `saturated = true`)",
+            ));
+        }
+        None
+    };
     Ok(Material {
         name: name.to_string(),
         model: built.model,
         density,
         k0: built.k0,
+        saturated,
     })
 }
 
@@ -666,6 +714,23 @@ fn build(ctx: &Ctx<'_>, case: Case, base_dir: &Path, stem: &str) -> Result<Plan,
         artificial_stress: ctx.non_negative(sk("artificial_stress"), s.artificial_stress)?,
     };
 
+    // Water.
+    let water = match &case.water {
+        None => None,
+        Some(w) => {
+            let wk = |k: &str| KeyPath::root("water").key(k);
+            let b = &case.boundaries;
+            Some(Water {
+                table: ctx.finite(&wk("table"), w.table)?,
+                bulk_modulus: ctx.positive(wk("bulk_modulus"), w.bulk_modulus, "Pa")?,
+                unit_weight: ctx.positive(wk("unit_weight"), w.unit_weight, "N/m³")?,
+                density: ctx.positive(wk("density"), w.density, "kg/m³")?,
+                drained_surface: b.surface_drainage == DrainageSpec::Drained,
+                inertial_seepage: w.inertial_seepage,
+            })
+        }
+    };
+
     // Materials.
     if case.materials.is_empty() {
         return Err(ctx.err(KeyPath::default(), "the case defines no [[material]]"));
@@ -680,7 +745,7 @@ fn build(ctx: &Ctx<'_>, case: Case, base_dir: &Path, stem: &str) -> Result<Plan,
                 ));
             }
         }
-        materials.push(material(ctx, k, m)?);
+        materials.push(material(ctx, k, m, water.as_ref())?);
     }
     if materials.len() > u16::MAX as usize {
         return Err(ctx.err(KeyPath::root("material"), "too many materials"));
@@ -925,7 +990,6 @@ fn build(ctx: &Ctx<'_>, case: Case, base_dir: &Path, stem: &str) -> Result<Plan,
             }
             StageKindSpec::Dynamic => {
                 for (key, present) in [
-                    ("damping", st.damping.is_some()),
                     ("until", st.until.is_some()),
                     ("kinetic_energy_ratio", st.kinetic_energy_ratio.is_some()),
                     ("max_speed", st.max_speed.is_some()),
@@ -934,7 +998,17 @@ fn build(ctx: &Ctx<'_>, case: Case, base_dir: &Path, stem: &str) -> Result<Plan,
                         return Err(ctx.err(sk(key), "only a geostatic stage takes this key"));
                     }
                 }
-                StageKind::Dynamic
+                let damping = match st.damping {
+                    None => 0.0,
+                    Some(Damping::Value(v)) => ctx.non_negative(sk("damping"), v)?,
+                    Some(Damping::Keyword(AutoKeyword::Auto)) => {
+                        return Err(ctx.err(
+                            sk("damping"),
+                            "a dynamic stage takes a damping value in 1/s (default 0), not \"auto\"",
+                        ));
+                    }
+                };
+                StageKind::Dynamic { damping }
             }
         };
         let name = st.name.clone().unwrap_or_else(|| match st.kind {
@@ -1012,6 +1086,11 @@ fn build(ctx: &Ctx<'_>, case: Case, base_dir: &Path, stem: &str) -> Result<Plan,
         right,
         base,
         base_motion,
+        drained_walls: DrainedWalls {
+            left: case.boundaries.left_drainage == DrainageSpec::Drained,
+            right: case.boundaries.right_drainage == DrainageSpec::Drained,
+            base: case.boundaries.base_drainage == DrainageSpec::Drained,
+        },
         initial_stress: match d.initial_stress {
             InitialStressSpec::Zero => InitialStress::Zero,
             InitialStressSpec::K0 => InitialStress::K0,
@@ -1022,6 +1101,14 @@ fn build(ctx: &Ctx<'_>, case: Case, base_dir: &Path, stem: &str) -> Result<Plan,
             gravity,
             cfl,
             fixed_time_step: s.time_step,
+            diffusion_number: ctx.range(
+                sk("diffusion_number"),
+                s.diffusion_number,
+                1e-3,
+                0.5,
+                "the diffusion number",
+            )?,
+            water,
         },
     };
     Ok(Plan {

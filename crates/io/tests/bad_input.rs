@@ -215,3 +215,49 @@ fn missing_file() {
     let e = geosph_io::load(Path::new("no/such/case.toml")).unwrap_err();
     assert_eq!(e.to_string(), "no/such/case.toml: case file not found");
 }
+
+#[test]
+fn saturated_material_needs_water_permeability_and_void_ratio() {
+    let sat = GOOD.replace(
+        "poisson_ratio = 0.35",
+        "poisson_ratio = 0.35\nsaturated = true\npermeability = 1e-4\nvoid_ratio = 0.8",
+    );
+    // No [water] table.
+    assert_at(
+        &err(&sat),
+        &sat,
+        "saturated = true",
+        &["material[1].saturated", "[water]"],
+    );
+    let with_water = format!("{sat}\n[water]\ntable = 5.0\n");
+    assert!(from_text(&with_water, Path::new("case.toml"), Path::new("."), "case").is_ok());
+    let t = with_water.replace("permeability = 1e-4\n", "");
+    assert_at(&err(&t), &t, "saturated = true", &["permeability"]);
+    let t = with_water.replace("void_ratio = 0.8\n", "");
+    assert_at(&err(&t), &t, "saturated = true", &["void_ratio"]);
+    let t = with_water.replace("permeability = 1e-4", "permeability = -1.0");
+    assert_at(
+        &err(&t),
+        &t,
+        "permeability = -1.0",
+        &["material[1].permeability", ">= 0"],
+    );
+    let t = with_water.replace("table = 5.0", "table = 5.0\nbulk_modulus = 0.0");
+    assert_at(
+        &err(&t),
+        &t,
+        "bulk_modulus = 0.0",
+        &["water.bulk_modulus", "> 0"],
+    );
+    // A dry material must not give a permeability.
+    let t = GOOD.replace(
+        "poisson_ratio = 0.35",
+        "poisson_ratio = 0.35\npermeability = 1e-4",
+    );
+    assert_at(
+        &err(&t),
+        &t,
+        "permeability = 1e-4",
+        &["only used by a saturated material"],
+    );
+}

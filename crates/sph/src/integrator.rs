@@ -12,6 +12,20 @@ use crate::boundary::{Assignment, BoundaryContext};
 use crate::momentum::{MomentumInputs, accelerations, stress_times_correction};
 use crate::operators::{correction_matrices, velocity_gradient};
 use crate::simulation::{Simulation, SimulationError};
+
+/// The time-step limits of eq. 27.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimeStepLimits {
+    /// CFL limit C_CFL h / max(c_p + |v|), s.
+    pub cfl: f64,
+    /// Pore-pressure diffusion limit C_d h² / max D, s.
+    pub diffusion: f64,
+    /// Largest c_p + |v| (undrained for saturated particles), m/s.
+    pub fastest_wave: f64,
+    /// Largest pore-pressure diffusivity D, m²/s.
+    pub largest_diffusivity: f64,
+}
+use crate::particles::Hydraulic;
 use crate::stabilisation::{ArtificialStressKernel, StabilisationParams, artificial_stress};
 use geosph_core::vec2::Mat2;
 use geosph_core::{Sym3, Vec2, sign};
@@ -36,6 +50,7 @@ impl Simulation {
                 materials: &self.materials,
                 gravity: self.settings.gravity,
                 support: self.kernel.support(),
+                water: self.settings.water,
             };
             for b in &mut boundaries {
                 b.assign(&mut self.particles, &mut self.work.correction, &ctx, what);
@@ -62,6 +77,7 @@ impl Simulation {
                 .par_iter_mut()
                 .zip(&p.velocity_half[..n_real])
                 .zip(&p.acceleration[..n_real])
+                .with_min_len(crate::PAR_MIN_LEN)
                 .for_each(|((v, vh), a)| *v = *vh + *a * half_prev);
         }
         lap(&mut t, &mut self.work.timings.integration);
@@ -86,8 +102,10 @@ impl Simulation {
         self.work.correction_fallbacks = correction_matrices(
             &self.work.neighbours,
             &self.particles.volume,
+            self.kernel.value(0.0),
             &mut self.work.correction[..n_real],
             &mut self.work.laplacian_norm,
+            &mut self.work.kernel_sum,
         );
         self.work.correction[n_real..].fill(Mat2::IDENTITY);
         lap(&mut t, &mut self.work.timings.correction);
@@ -105,6 +123,7 @@ impl Simulation {
                 .zip(self.work.artificial_stress.par_iter_mut())
                 .zip(self.work.sound_speed.par_iter_mut())
                 .zip(self.work.stress_correction.par_iter_mut())
+                .with_min_len(crate::PAR_MIN_LEN)
                 .enumerate()
                 .for_each(|(i, (((ts, r), c), sl))| {
                     let s = p.stress[i] - Sym3::iso(p.pore_pressure[i]);
@@ -113,6 +132,24 @@ impl Simulation {
                     *r = artificial_stress(s, p.density[i], eps);
                     let m = &materials[p.material[i] as usize];
                     *c = m.p_wave_speed(&p.stress[i], &p.model_state[i], p.density[i]);
+                });
+        }
+        if self.settings.water.is_some() {
+            let p = &self.particles;
+            let materials = &self.materials;
+            self.work
+                .permeability
+                .par_iter_mut()
+                .with_min_len(crate::PAR_MIN_LEN)
+                .enumerate()
+                .for_each(|(i, k)| {
+                    *k = match p.hydraulic[i] {
+                        Hydraulic::Saturated | Hydraulic::Drained => materials
+                            [p.material[i] as usize]
+                            .saturated
+                            .map_or(0.0, |s| s.permeability),
+                        Hydraulic::Dry | Hydraulic::Impermeable => 0.0,
+                    };
                 });
         }
         lap(&mut t, &mut self.work.timings.stress_prep);
@@ -129,6 +166,7 @@ impl Simulation {
             as_kernel: ArtificialStressKernel::new(&self.kernel, self.settings.spacing),
             gravity: Vec2::new(0.0, -self.settings.gravity),
             damping,
+            external_force: &self.particles.external_force,
         };
         accelerations(&inputs, &mut self.work.acceleration);
         lap(&mut t, &mut self.work.timings.momentum);
@@ -140,6 +178,7 @@ impl Simulation {
                 .par_iter_mut()
                 .zip(&p.velocity_half[..n_real])
                 .zip(&p.acceleration[..n_real])
+                .with_min_len(crate::PAR_MIN_LEN)
                 .for_each(|((v, vh), a)| *v = *vh + *a * half_prev);
         }
         if let Some(i) = (0..n_real).find(|&i| !self.particles.acceleration[i].is_finite()) {
@@ -161,23 +200,62 @@ impl Simulation {
         }
     }
 
-    /// Time step of eq. 27 from the sound speeds of the current evaluation.
+    /// Time step of eq. 27 from the sound speeds of the current evaluation (the fixed time
+    /// step if one is set).
     fn time_step(&self) -> f64 {
         if let Some(dt) = self.settings.fixed_time_step {
             return dt;
         }
-        let n_real = self.particles.n_real;
-        let h = self.kernel.h();
-        let fastest = self.work.sound_speed[..n_real]
-            .par_iter()
-            .zip(&self.particles.velocity[..n_real])
-            .map(|(c, v)| c + v.norm())
-            .reduce(|| 0.0, f64::max);
-        self.settings.cfl * h / fastest
+        let limits = self.time_step_limits();
+        limits.cfl.min(limits.diffusion)
     }
 
-    /// Kick, strain update and drift over `dt` (steps 4–9 of theory.md 4.1).
-    pub fn advance(&mut self, stage_time: f64, dt: f64) -> Result<(), SimulationError> {
+    /// The two limits of eq. 27 at the current evaluation: the CFL limit with the undrained
+    /// mixture P-wave speed of saturated particles (eq. 28) and the pore-pressure diffusion
+    /// limit `C_d h² / D`, `D = K_w k / (n γ_w)` (eq. 29; infinite without saturated soil).
+    pub fn time_step_limits(&self) -> TimeStepLimits {
+        let n_real = self.particles.n_real;
+        let h = self.kernel.h();
+        let p = &self.particles;
+        let water = self.settings.water;
+        let perm = &self.work.permeability;
+        let (fastest, diffusivity) = (0..n_real)
+            .into_par_iter()
+            .with_min_len(crate::PAR_MIN_LEN)
+            .map(|i| {
+                let c = self.work.sound_speed[i];
+                match (p.hydraulic[i], water) {
+                    (Hydraulic::Saturated, Some(w)) => {
+                        let n = p.porosity[i].max(1e-6);
+                        let fluid = w.bulk_modulus / n / p.density[i];
+                        let d = w.bulk_modulus * perm[i] / (n * w.unit_weight);
+                        ((c * c + fluid).sqrt() + p.velocity[i].norm(), d)
+                    }
+                    _ => (c + p.velocity[i].norm(), 0.0),
+                }
+            })
+            .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
+        TimeStepLimits {
+            cfl: self.settings.cfl * h / fastest,
+            diffusion: if diffusivity > 0.0 {
+                self.settings.diffusion_number * h * h / diffusivity
+            } else {
+                f64::INFINITY
+            },
+            fastest_wave: fastest,
+            largest_diffusivity: diffusivity,
+        }
+    }
+
+    /// Kick, strain update and drift over `dt` (steps 4–9 of theory.md 4.1). With
+    /// `hold_hydrostatic` (geostatic stage) the pore pressure of saturated particles is kept at
+    /// its hydrostatic value instead of integrating eq. 17 (theory.md 7.1).
+    pub fn advance(
+        &mut self,
+        stage_time: f64,
+        dt: f64,
+        hold_hydrostatic: bool,
+    ) -> Result<(), SimulationError> {
         let n_real = self.particles.n_real;
         let kick = 0.5 * (self.dt_prev + dt);
         let mut t = Instant::now();
@@ -186,6 +264,7 @@ impl Simulation {
             p.velocity_half[..n_real]
                 .par_iter_mut()
                 .zip(&p.acceleration[..n_real])
+                .with_min_len(crate::PAR_MIN_LEN)
                 .for_each(|(vh, a)| *vh += *a * kick);
         }
         lap(&mut t, &mut self.work.timings.integration);
@@ -199,22 +278,31 @@ impl Simulation {
             &self.particles.volume,
             &self.work.correction,
             &self.particles.velocity_half,
+            &self.particles.porosity,
             &mut self.work.kinematics,
         );
         lap(&mut t, &mut self.work.timings.kinematics);
+        // 6. Pore pressure (eq. 17) from v^{n+1/2}, a^n and p^n; then porosity (eq. 20).
+        if let Some(water) = self.settings.water {
+            self.pore_pressure_step(&water, dt, hold_hydrostatic);
+        }
+        lap(&mut t, &mut self.work.timings.pore_pressure);
         // 7–8. Volume, density, constitutive update and Jaumann rotation.
         let failure = {
             let p = &mut self.particles;
             let materials = &self.materials;
             let kin = &self.work.kinematics;
+            let porosity = &p.porosity;
+            let water_density = self.settings.water.map_or(1000.0, |w| w.density);
             p.stress[..n_real]
                 .par_iter_mut()
                 .zip(p.model_state[..n_real].par_iter_mut())
                 .zip(p.strain[..n_real].par_iter_mut())
                 .zip(p.volume[..n_real].par_iter_mut())
                 .zip(p.density[..n_real].par_iter_mut())
-                .zip(p.mass[..n_real].par_iter())
+                .zip(p.mass[..n_real].par_iter_mut())
                 .zip(p.material[..n_real].par_iter())
+                .with_min_len(crate::PAR_MIN_LEN)
                 .enumerate()
                 .map(
                     |(i, ((((((stress, state), strain), vol), rho), mass), mat))| {
@@ -222,7 +310,15 @@ impl Simulation {
                         let de = k.strain_rate * dt;
                         *strain += de;
                         *vol *= 1.0 + dt * k.divergence;
-                        *rho = mass / *vol;
+                        if let Some(sat) = materials[*mat as usize].saturated {
+                            // Mixture density from the porosity (eq. 21); the water that flows
+                            // in or out changes the mass of the particle.
+                            let n = porosity[i];
+                            *rho = (1.0 - n) * sat.solid_density + n * water_density;
+                            *mass = *rho * *vol;
+                        } else {
+                            *rho = *mass / *vol;
+                        }
                         let start = *stress;
                         let mut sc = sign::to_model(start);
                         let model = &materials[*mat as usize].model;
@@ -257,6 +353,7 @@ impl Simulation {
                 .par_iter_mut()
                 .zip(p.displacement[..n_real].par_iter_mut())
                 .zip(&p.velocity_half[..n_real])
+                .with_min_len(crate::PAR_MIN_LEN)
                 .for_each(|((x, u), vh)| {
                     *x += *vh * dt;
                     *u += *vh * dt;

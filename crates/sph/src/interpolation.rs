@@ -19,6 +19,13 @@ pub struct Sample {
     pub stress: Sym3,
     /// Pore pressure, Pa.
     pub pore_pressure: f64,
+    /// Excess pore pressure over the start of the stage, Pa.
+    pub excess_pore_pressure: f64,
+    /// Excess pore pressure ratio r_u = excess / σ'_v0 (interpolated excess over interpolated
+    /// σ'_v0 of the saturated particles; 0 where there is none).
+    pub ru: f64,
+    /// Porosity (–).
+    pub porosity: f64,
     /// Number of particles that contributed.
     pub particles: usize,
 }
@@ -31,6 +38,7 @@ impl Simulation {
         let mut wsum = 0.0;
         let mut out = Sample::default();
         let mut count = 0;
+        let (mut sv0, mut sat_w) = (0.0, 0.0);
         self.work
             .grid
             .for_each_within(point, self.kernel.support(), |j, _, r| {
@@ -45,6 +53,12 @@ impl Simulation {
                 out.acceleration += p.acceleration[j] * w;
                 out.stress += p.stress[j] * w;
                 out.pore_pressure += p.pore_pressure[j] * w;
+                out.excess_pore_pressure += (p.pore_pressure[j] - p.pore_pressure_ref[j]) * w;
+                out.porosity += p.porosity[j] * w;
+                if p.hydraulic[j] == crate::particles::Hydraulic::Saturated {
+                    sv0 += p.vertical_stress_ref[j] * w;
+                    sat_w += w;
+                }
             });
         if count == 0 || wsum <= 0.0 {
             return None;
@@ -55,6 +69,11 @@ impl Simulation {
         out.acceleration = out.acceleration * inv;
         out.stress = out.stress * inv;
         out.pore_pressure *= inv;
+        out.excess_pore_pressure *= inv;
+        out.porosity *= inv;
+        if sat_w > 0.0 && sv0 > 0.0 {
+            out.ru = out.excess_pore_pressure / (sv0 / sat_w);
+        }
         out.particles = count;
         Some(out)
     }

@@ -22,10 +22,18 @@ pub mod neighbours;
 pub mod observer;
 pub mod operators;
 pub mod particles;
+pub mod pore_pressure;
 pub mod simulation;
 pub mod stabilisation;
 pub mod stage;
+pub mod verification;
 
+pub use material::{Saturation, Water};
+
+/// Smallest number of particles a parallel task handles: below it a loop runs on one thread.
+/// Tiny models (verification columns) are then not slowed down by task scheduling; results
+/// stay independent of the thread count because every loop is a gather.
+pub const PAR_MIN_LEN: usize = 512;
 pub use simulation::{
-    InitialStress, ModelSpec, Settings, SideCondition, Simulation, SimulationError,
+    DrainedWalls, InitialStress, ModelSpec, Settings, SideCondition, Simulation, SimulationError,
 };

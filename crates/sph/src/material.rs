@@ -16,6 +16,63 @@ pub struct Material {
     /// At-rest earth pressure ratio K0 = σ'_h / σ'_v used by wall overburden corrections and
     /// stress initialisation (–).
     pub k0: f64,
+    /// Pore-water properties of a fully saturated (u–p) material; `None` for a dry or
+    /// single-phase material.
+    pub saturated: Option<Saturation>,
+}
+
+/// Hydraulic properties of a saturated material (theory.md 2.1, 2.5).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Saturation {
+    /// Hydraulic conductivity k_w, m/s.
+    pub permeability: f64,
+    /// Initial porosity n0 = e0 / (1 + e0) (–).
+    pub initial_porosity: f64,
+    /// Density of the solid grains ρ_s = (ρ_t − n0 ρ_w) / (1 − n0), kg/m³ (eq. 21).
+    pub solid_density: f64,
+}
+
+impl Saturation {
+    /// Saturation data from the mixture density, initial void ratio and water density.
+    pub fn from_mixture(
+        permeability: f64,
+        density: f64,
+        void_ratio: f64,
+        water_density: f64,
+    ) -> Self {
+        let n0 = void_ratio / (1.0 + void_ratio);
+        Saturation {
+            permeability,
+            initial_porosity: n0,
+            solid_density: (density - n0 * water_density) / (1.0 - n0),
+        }
+    }
+}
+
+/// Pore-water properties and the water table (theory.md 0.3, 2).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Water {
+    /// Bulk modulus K_w, Pa.
+    pub bulk_modulus: f64,
+    /// Unit weight γ_w, N/m³.
+    pub unit_weight: f64,
+    /// Density ρ_w, kg/m³.
+    pub density: f64,
+    /// Elevation of the water table y_wt, m: hydrostatic pressure γ_w (y_wt − y) below it.
+    pub table: f64,
+    /// Free surfaces of saturated soil are drained (p_w held hydrostatic there) when true,
+    /// impermeable when false.
+    pub drained_surface: bool,
+    /// Include the inertial seepage term A of eq. 17 (default true).
+    pub inertial_seepage: bool,
+}
+
+impl Water {
+    /// Hydrostatic pore pressure γ_w ⟨y_wt − y⟩ at elevation `y`, Pa.
+    #[inline]
+    pub fn hydrostatic(&self, y: f64) -> f64 {
+        self.unit_weight * (self.table - y).max(0.0)
+    }
 }
 
 impl Material {

@@ -1,12 +1,13 @@
 //! Momentum equation of the mixture (theory.md 2.4, eqs. 18–19):
 //!
-//! `dv_i/dt = Σ_j V_j [ (σ_i L_i + σ_j L_j) ∇_i W_ij / ρ_i + C_ij ] + g − c_d v_i`,
+//! `dv_i/dt = Σ_j V_j [ (σ_i L_i + σ_j L_j) ∇_i W_ij / ρ_i + C_ij ] + g − c_d v_i + f_i/m_i`,
 //! `C_ij = ρ_j (−Π_ij I + f_ij^n (R_i + R_j)) ∇_i W_ij`,
 //!
 //! with σ the tension-positive total stress, both correction matrices applied to the gradient
 //! with respect to `x_i` (decision log #4: the pair force is antisymmetric, linear momentum is
 //! conserved), and the stabilisation terms on the uncorrected gradient. `c_d` is the mass
-//! damping of the geostatic stage (theory.md 7.1; zero when shaking).
+//! damping of the geostatic stage (theory.md 7.1; zero when shaking); `f_i` an external load
+//! lumped on the particle.
 
 use crate::neighbours::NeighbourList;
 use crate::stabilisation::{ArtificialStressKernel, StabilisationParams, artificial_viscosity};
@@ -40,6 +41,8 @@ pub struct MomentumInputs<'a> {
     pub gravity: Vec2,
     /// Velocity-proportional damping coefficient c_d, 1/s.
     pub damping: f64,
+    /// External forces per unit thickness (surface loads), N/m.
+    pub external_force: &'a [Vec2],
 }
 
 #[inline]
@@ -64,41 +67,45 @@ pub fn stress_times_correction(sigma: &Sym3, l: &Mat2) -> Mat2 {
 /// Writes the acceleration of each real particle into `out` (length `n_real`).
 pub fn accelerations(inp: &MomentumInputs<'_>, out: &mut [Vec2]) {
     let use_as = inp.stabilisation.artificial_stress != 0.0;
-    out.par_iter_mut().enumerate().for_each(|(i, a)| {
-        let ai = inp.stress_correction[i];
-        let ri = inp.artificial_stress[i];
-        let ri_active = ri != Sym3::ZERO;
-        let rho_i = inp.density[i];
-        let ci = inp.sound_speed[i];
-        let vi = inp.velocity[i];
-        let mut stress_part = Vec2::ZERO;
-        let mut stab_part = Vec2::ZERO;
-        for p in inp.neighbours.of(i) {
-            let j = p.j as usize;
-            let vj = inp.volume[j];
-            let g = p.grad;
-            let f_i = ai.mul_vec(g);
-            let f_j = inp.stress_correction[j].mul_vec(g);
-            stress_part += (f_i + f_j) * vj;
-            let rho_j = inp.density[j];
-            let pi_ij = artificial_viscosity(
-                vi - inp.velocity[j],
-                p.xij,
-                inp.h,
-                0.5 * (ci + inp.sound_speed[j]),
-                0.5 * (rho_i + rho_j),
-                &inp.stabilisation,
-            );
-            let mut c = g * (-pi_ij);
-            if use_as {
-                let rj = inp.artificial_stress[j];
-                if ri_active || rj != Sym3::ZERO {
-                    let f = inp.as_kernel.factor(p.w);
-                    c += in_plane_times(&(ri + rj), g) * f;
+    out.par_iter_mut()
+        .with_min_len(crate::PAR_MIN_LEN)
+        .enumerate()
+        .for_each(|(i, a)| {
+            let ai = inp.stress_correction[i];
+            let ri = inp.artificial_stress[i];
+            let ri_active = ri != Sym3::ZERO;
+            let rho_i = inp.density[i];
+            let ci = inp.sound_speed[i];
+            let vi = inp.velocity[i];
+            let mut stress_part = Vec2::ZERO;
+            let mut stab_part = Vec2::ZERO;
+            for p in inp.neighbours.of(i) {
+                let j = p.j as usize;
+                let vj = inp.volume[j];
+                let g = p.grad;
+                let f_i = ai.mul_vec(g);
+                let f_j = inp.stress_correction[j].mul_vec(g);
+                stress_part += (f_i + f_j) * vj;
+                let rho_j = inp.density[j];
+                let pi_ij = artificial_viscosity(
+                    vi - inp.velocity[j],
+                    p.xij,
+                    inp.h,
+                    0.5 * (ci + inp.sound_speed[j]),
+                    0.5 * (rho_i + rho_j),
+                    &inp.stabilisation,
+                );
+                let mut c = g * (-pi_ij);
+                if use_as {
+                    let rj = inp.artificial_stress[j];
+                    if ri_active || rj != Sym3::ZERO {
+                        let f = inp.as_kernel.factor(p.w);
+                        c += in_plane_times(&(ri + rj), g) * f;
+                    }
                 }
+                stab_part += c * (vj * rho_j);
             }
-            stab_part += c * (vj * rho_j);
-        }
-        *a = stress_part * (1.0 / rho_i) + stab_part + inp.gravity - vi * inp.damping;
-    });
+            let load = inp.external_force[i] * (1.0 / (rho_i * inp.volume[i]));
+            *a = stress_part * (1.0 / rho_i) + stab_part + inp.gravity - vi * inp.damping + load;
+        });
 }

@@ -14,30 +14,38 @@ use rayon::prelude::*;
 pub const CORRECTION_DET_MIN: f64 = 0.1;
 
 /// Computes, for each real particle, the correction matrix
-/// `L_i = [Σ_j V_j ∇_i W_ij ⊗ (x_j − x_i)]⁻¹` (theory.md eq. 5, the seed's typo fixed) and the
-/// Laplacian normalisation `K_i = ½ Σ_j V_j x_ji · ∇_i W_ij` (eq. 7). Returns how many
-/// particles fell back to `L = I`.
+/// `L_i = [Σ_j V_j ∇_i W_ij ⊗ (x_j − x_i)]⁻¹` (theory.md eq. 5, the seed's typo fixed), the
+/// Laplacian normalisation `K_i = ½ Σ_j V_j x_ji · ∇_i W_ij` (eq. 7) and the Shepard sum
+/// `Σ_j V_j W_ij` including the particle itself (`self_weight` = W(0)): about 1 inside the
+/// material and 0.6 on a free surface. Returns how many particles fell back to `L = I`.
 pub fn correction_matrices(
     list: &NeighbourList,
     volume: &[f64],
+    self_weight: f64,
     correction: &mut [Mat2],
     laplacian_norm: &mut [f64],
+    kernel_sum: &mut [f64],
 ) -> usize {
     correction
         .par_iter_mut()
         .zip(laplacian_norm.par_iter_mut())
+        .zip(kernel_sum.par_iter_mut())
+        .with_min_len(crate::PAR_MIN_LEN)
         .enumerate()
-        .map(|(i, (l, k))| {
+        .map(|(i, ((l, k), ks))| {
             let mut m = Mat2::ZERO;
             let mut kk = 0.0;
+            let mut sum = volume[i] * self_weight;
             for p in list.of(i) {
                 let vj = volume[p.j as usize];
                 // x_j − x_i = −x_ij.
                 let xji = -p.xij;
                 m.add_outer(p.grad, xji, vj);
                 kk += vj * xji.dot(p.grad);
+                sum += vj * p.w;
             }
             *k = 0.5 * kk;
+            *ks = sum;
             if m.det().abs() < CORRECTION_DET_MIN {
                 *l = Mat2::IDENTITY;
                 1
@@ -57,14 +65,17 @@ pub fn scalar_gradient(
     field: &[f64],
     out: &mut [Vec2],
 ) {
-    out.par_iter_mut().enumerate().for_each(|(i, g)| {
-        let mut s = Vec2::ZERO;
-        for p in list.of(i) {
-            let j = p.j as usize;
-            s += p.grad * (volume[j] * (field[j] - field[i]));
-        }
-        *g = correction[i].mul_vec(s);
-    });
+    out.par_iter_mut()
+        .with_min_len(crate::PAR_MIN_LEN)
+        .enumerate()
+        .for_each(|(i, g)| {
+            let mut s = Vec2::ZERO;
+            for p in list.of(i) {
+                let j = p.j as usize;
+                s += p.grad * (volume[j] * (field[j] - field[i]));
+            }
+            *g = correction[i].mul_vec(s);
+        });
 }
 
 /// Kinematics of one particle from the velocity gradient (eqs. 10–12).
@@ -76,38 +87,52 @@ pub struct Kinematics {
     pub spin: f64,
     /// Volumetric strain rate `Θ = ∇·v` (expansion positive), s⁻¹.
     pub divergence: f64,
+    /// Porosity rate of eq. 20, `Σ_j V_j (1 − n_j)(v_j − v_i)·L_i∇_iW_ij`, s⁻¹.
+    pub porosity_rate: f64,
 }
 
 /// Velocity gradient of each real particle from `velocity`:
-/// `(∂v^α/∂x^β)_i = Σ_j V_j (v_j^α − v_i^α) (L_i ∇_i W_ij)^β` (eq. 10).
+/// `(∂v^α/∂x^β)_i = Σ_j V_j (v_j^α − v_i^α) (L_i ∇_i W_ij)^β` (eq. 10), and the porosity rate
+/// of eq. 20 with the solid fractions `1 − porosity`.
 pub fn velocity_gradient(
     list: &NeighbourList,
     volume: &[f64],
     correction: &[Mat2],
     velocity: &[Vec2],
+    porosity: &[f64],
     out: &mut [Kinematics],
 ) {
-    out.par_iter_mut().enumerate().for_each(|(i, k)| {
-        let vi = velocity[i];
-        let li = &correction[i];
-        // G^{αβ} = Σ V_j (v_j − v_i)^α ∇W^γ, then ∇v = G Lᵀ: (∇v)^{αβ} = G^{αγ} L^{βγ}.
-        let mut g = Mat2::ZERO;
-        for p in list.of(i) {
-            let j = p.j as usize;
-            g.add_outer(velocity[j] - vi, p.grad, volume[j]);
-        }
-        let l = &li.m;
-        let gm = &g.m;
-        let dvx_dx = gm[0][0] * l[0][0] + gm[0][1] * l[0][1];
-        let dvx_dy = gm[0][0] * l[1][0] + gm[0][1] * l[1][1];
-        let dvy_dx = gm[1][0] * l[0][0] + gm[1][1] * l[0][1];
-        let dvy_dy = gm[1][0] * l[1][0] + gm[1][1] * l[1][1];
-        *k = Kinematics {
-            strain_rate: Sym3::new(dvx_dx, dvy_dy, 0.0, 0.5 * (dvx_dy + dvy_dx)),
-            spin: 0.5 * (dvx_dy - dvy_dx),
-            divergence: dvx_dx + dvy_dy,
-        };
-    });
+    out.par_iter_mut()
+        .with_min_len(crate::PAR_MIN_LEN)
+        .enumerate()
+        .for_each(|(i, k)| {
+            let vi = velocity[i];
+            let li = &correction[i];
+            // G^{αβ} = Σ V_j (v_j − v_i)^α ∇W^γ, then ∇v = G Lᵀ: (∇v)^{αβ} = G^{αγ} L^{βγ}.
+            let mut g = Mat2::ZERO;
+            let mut gs = Mat2::ZERO;
+            for p in list.of(i) {
+                let j = p.j as usize;
+                let dv = velocity[j] - vi;
+                g.add_outer(dv, p.grad, volume[j]);
+                gs.add_outer(dv, p.grad, volume[j] * (1.0 - porosity[j]));
+            }
+            let l = &li.m;
+            let gm = &g.m;
+            let dvx_dx = gm[0][0] * l[0][0] + gm[0][1] * l[0][1];
+            let dvx_dy = gm[0][0] * l[1][0] + gm[0][1] * l[1][1];
+            let dvy_dx = gm[1][0] * l[0][0] + gm[1][1] * l[0][1];
+            let dvy_dy = gm[1][0] * l[1][0] + gm[1][1] * l[1][1];
+            let gm = &gs.m;
+            let solid =
+                gm[0][0] * l[0][0] + gm[0][1] * l[0][1] + gm[1][0] * l[1][0] + gm[1][1] * l[1][1];
+            *k = Kinematics {
+                strain_rate: Sym3::new(dvx_dx, dvy_dy, 0.0, 0.5 * (dvx_dy + dvy_dx)),
+                spin: 0.5 * (dvx_dy - dvy_dx),
+                divergence: dvx_dx + dvy_dy,
+                porosity_rate: solid,
+            };
+        });
 }
 
 #[cfg(test)]
@@ -151,7 +176,9 @@ mod tests {
             let vol = vec![dx * dx; pos.len()];
             let mut l = vec![Mat2::IDENTITY; pos.len()];
             let mut k = vec![0.0; pos.len()];
-            let fallbacks = correction_matrices(&list, &vol, &mut l, &mut k);
+            let mut ks = vec![0.0; pos.len()];
+            let w0 = kernel.value(0.0);
+            let fallbacks = correction_matrices(&list, &vol, w0, &mut l, &mut k, &mut ks);
             assert_eq!(fallbacks, 0);
             let f: Vec<f64> = pos.iter().map(|p| 3.0 * p.x - 7.5 * p.y + 2.0).collect();
             let mut g = vec![Vec2::ZERO; pos.len()];
@@ -168,7 +195,7 @@ mod tests {
                 .map(|p| Vec2::new(0.1 * p.x + 0.4 * p.y, -0.2 * p.x + 0.3 * p.y))
                 .collect();
             let mut kin = vec![Kinematics::default(); pos.len()];
-            velocity_gradient(&list, &vol, &l, &v, &mut kin);
+            velocity_gradient(&list, &vol, &l, &v, &vec![0.0; pos.len()], &mut kin);
             for kk in &kin {
                 assert!((kk.strain_rate.xx - 0.1).abs() < 1e-12);
                 assert!((kk.strain_rate.yy - 0.3).abs() < 1e-12);
@@ -191,8 +218,21 @@ mod tests {
         let vol = vec![dx * dx; pos.len()];
         let mut l = vec![Mat2::IDENTITY; pos.len()];
         let mut k = vec![0.0; pos.len()];
-        correction_matrices(&list, &vol, &mut l, &mut k);
+        let mut ks = vec![0.0; pos.len()];
+        correction_matrices(&list, &vol, kernel.value(0.0), &mut l, &mut k, &mut ks);
         let centre = 10 * 20 + 10;
+        // Shepard sum: ≈ 1 inside, clearly lower on the free edge of the block.
+        assert!((ks[centre] - 1.0).abs() < 0.01, "{}", ks[centre]);
+        println!(
+            "kernel sum: interior {:.4}, edge {:.4}, second row {:.4}, corner {:.4}",
+            ks[centre],
+            ks[10],
+            ks[20 + 10],
+            ks[0]
+        );
+        // Measured: 0.9998 inside, 0.785 on the edge row, 0.996 one row in, 0.614 at a corner;
+        // the free-surface threshold of the pore-pressure module (0.85) sits between.
+        assert!(ks[10] < 0.8 && ks[20 + 10] > 0.99);
         // Lattice sums of the cubic spline approximate the continuum moments to about 1 %.
         assert!((l[centre].m[0][0] - 1.0).abs() < 0.02, "{:?}", l[centre]);
         assert!(l[centre].m[0][1].abs() < 1e-12);

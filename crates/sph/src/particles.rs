@@ -10,6 +10,22 @@
 use geosph_core::{Sym3, Vec2};
 use geosph_materials::AnyState;
 
+/// How a particle takes part in the pore-water flow (theory.md 2.8–2.9).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Hydraulic {
+    /// No pore water (dry or single-phase material): seen by a saturated neighbour through
+    /// the ghost pressure of theory.md 2.8 (no flow across the pair).
+    #[default]
+    Dry,
+    /// Fully saturated (u–p): integrates the pore-pressure equation.
+    Saturated,
+    /// Boundary particle of an impermeable boundary: no flow (ghost pressure).
+    Impermeable,
+    /// Boundary particle of a drained boundary: holds the hydrostatic pressure at its
+    /// elevation, water flows through it.
+    Drained,
+}
+
 /// All per-particle data, one column per quantity.
 #[derive(Debug, Clone, Default)]
 pub struct Particles {
@@ -33,6 +49,17 @@ pub struct Particles {
     pub stress: Vec<Sym3>,
     /// Pore water pressure p_w, compression positive, Pa (zero for dry materials).
     pub pore_pressure: Vec<f64>,
+    /// Pore water pressure at the start of the current stage (reference of the excess), Pa.
+    pub pore_pressure_ref: Vec<f64>,
+    /// Vertical effective stress σ'_v0 = −σ'_yy at the start of the current stage (reference of
+    /// r_u), Pa.
+    pub vertical_stress_ref: Vec<f64>,
+    /// Porosity n (–).
+    pub porosity: Vec<f64>,
+    /// Role in the pore-water flow.
+    pub hydraulic: Vec<Hydraulic>,
+    /// External force per unit thickness (surface loads lumped on particles), N/m.
+    pub external_force: Vec<Vec2>,
     /// Volume per unit thickness, m².
     pub volume: Vec<f64>,
     /// Mass per unit thickness, kg/m.
@@ -86,6 +113,11 @@ impl Particles {
         self.acceleration.push(Vec2::ZERO);
         self.stress.push(stress);
         self.pore_pressure.push(0.0);
+        self.pore_pressure_ref.push(0.0);
+        self.vertical_stress_ref.push(0.0);
+        self.porosity.push(0.0);
+        self.hydraulic.push(Hydraulic::Dry);
+        self.external_force.push(Vec2::ZERO);
         self.volume.push(volume);
         self.mass.push(volume * density);
         self.density.push(density);

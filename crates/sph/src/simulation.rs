@@ -4,10 +4,11 @@ use crate::boundary::BoundaryCondition;
 use crate::boundary::walls::{Side, Wall, WallKind};
 use crate::kernel::CubicSpline;
 use crate::lattice::Lattice;
-use crate::material::Material;
+use crate::material::{Material, Water};
 use crate::neighbours::{CellGrid, NeighbourError, NeighbourList, PeriodicX};
 use crate::observer::{Observer, ObserverError, StepView};
 use crate::operators::Kinematics;
+use crate::particles::Hydraulic;
 use crate::particles::Particles;
 use crate::stage::{Stage, StageEnd, StageKind, StageReport};
 use geosph_core::vec2::Mat2;
@@ -38,6 +39,17 @@ pub enum InitialStress {
     K0,
 }
 
+/// Which walls let pore water through (theory.md 2.9); all impermeable by default.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct DrainedWalls {
+    /// Left wall drained.
+    pub left: bool,
+    /// Right wall drained.
+    pub right: bool,
+    /// Base wall drained.
+    pub base: bool,
+}
+
 /// Solver settings that hold for the whole run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Settings {
@@ -51,6 +63,10 @@ pub struct Settings {
     pub cfl: f64,
     /// A fixed time step overriding the CFL estimate, s.
     pub fixed_time_step: Option<f64>,
+    /// Diffusion number C_d of the pore-pressure time-step limit of eq. 27 (–).
+    pub diffusion_number: f64,
+    /// Pore water and water table, if the model has saturated materials.
+    pub water: Option<Water>,
 }
 
 /// Everything needed to build a [`Simulation`].
@@ -70,6 +86,8 @@ pub struct ModelSpec {
     pub base_motion: Option<(Motion, Component)>,
     /// Initial stress of the real particles.
     pub initial_stress: InitialStress,
+    /// Which walls are drained (hold the hydrostatic pore pressure) rather than impermeable.
+    pub drained_walls: DrainedWalls,
     /// Solver settings.
     pub settings: Settings,
 }
@@ -140,6 +158,8 @@ pub struct PhaseTimes {
     pub momentum: f64,
     /// Velocity gradient.
     pub kinematics: f64,
+    /// Pore pressure and porosity.
+    pub pore_pressure: f64,
     /// Constitutive update, volume and density.
     pub constitutive: f64,
     /// Kick, drift and bookkeeping.
@@ -157,6 +177,12 @@ pub struct Workspace {
     pub correction: Vec<Mat2>,
     /// Laplacian normalisation `K_i` (real particles).
     pub laplacian_norm: Vec<f64>,
+    /// Shepard kernel sum Σ V_j W_ij (real particles): a free-surface indicator.
+    pub kernel_sum: Vec<f64>,
+    /// Hydraulic conductivity of each particle (0 where dry), m/s.
+    pub permeability: Vec<f64>,
+    /// Pore-pressure rate of the real particles, Pa/s.
+    pub pore_pressure_rate: Vec<f64>,
     /// Velocity gradient results (real particles).
     pub kinematics: Vec<Kinematics>,
     /// Total stress σ' − p_w I (all particles).
@@ -207,7 +233,8 @@ pub fn boundary_layers(smoothing_ratio: f64) -> usize {
 }
 
 /// Applies the K0 geostatic stress of [`InitialStress::K0`] to the real particles, which were
-/// created row by row from `lat`.
+/// created row by row from `lat`: σ'_v = total overburden − p_w (the pore pressures must already
+/// be hydrostatic).
 fn initialise_k0(particles: &mut Particles, lat: &Lattice, materials: &[Material], g: f64) {
     let dx = lat.spacing;
     // Walk every column from the top down, accumulating the overburden.
@@ -229,9 +256,10 @@ fn initialise_k0(particles: &mut Particles, lat: &Lattice, materials: &[Material
             };
             let mat = &materials[m as usize];
             let weight = mat.density * g * dx;
-            let sv = above + 0.5 * weight;
-            above += weight;
             let p = index[j * lat.nx + i];
+            // Effective vertical stress: total overburden minus the particle's pore pressure.
+            let sv = above + 0.5 * weight - particles.pore_pressure[p];
+            above += weight;
             let stress = Sym3::new(-mat.k0 * sv, -sv, -mat.k0 * sv, 0.0);
             particles.stress[p] = stress;
             particles.model_state[p] = mat
@@ -291,6 +319,20 @@ impl Simulation {
                 "the model has no particles".into(),
             ));
         }
+        let has_saturated = spec.materials.iter().any(|m| m.saturated.is_some());
+        if has_saturated && settings.water.is_none() {
+            return Err(SimulationError::Invalid(
+                "saturated materials need water properties and a water table".into(),
+            ));
+        }
+        for i in 0..particles.n_real {
+            let mat = &spec.materials[particles.material[i] as usize];
+            if let (Some(sat), Some(w)) = (mat.saturated, settings.water) {
+                particles.hydraulic[i] = Hydraulic::Saturated;
+                particles.porosity[i] = sat.initial_porosity;
+                particles.pore_pressure[i] = w.hydrostatic(particles.position[i].y);
+            }
+        }
         if spec.initial_stress == InitialStress::K0 {
             initialise_k0(&mut particles, lat, &spec.materials, settings.gravity);
         }
@@ -333,13 +375,13 @@ impl Simulation {
             } else {
                 right_line
             };
-            boundaries.push(Box::new(Wall::new(
-                side,
-                kind,
-                line,
-                (None, None),
-                start..particles.len(),
-            )));
+            let drained = match side {
+                Side::Left => spec.drained_walls.left,
+                _ => spec.drained_walls.right,
+            };
+            boundaries.push(Box::new(
+                Wall::new(side, kind, line, (None, None), start..particles.len()).drained(drained),
+            ));
         }
         if let Some(kind) = wall_kind(spec.base) {
             let start = particles.len();
@@ -366,6 +408,7 @@ impl Simulation {
                 lateral,
                 start..particles.len(),
             );
+            wall = wall.drained(spec.drained_walls.base);
             if let Some((motion, component)) = spec.base_motion.clone() {
                 wall = wall.with_motion(motion, component);
             }
@@ -376,6 +419,9 @@ impl Simulation {
         let work = Workspace {
             correction: vec![Mat2::IDENTITY; n],
             laplacian_norm: vec![1.0; n_real],
+            kernel_sum: vec![1.0; n_real],
+            permeability: vec![0.0; n],
+            pore_pressure_rate: vec![0.0; n_real],
             kinematics: vec![Kinematics::default(); n_real],
             total_stress: vec![Sym3::ZERO; n],
             artificial_stress: vec![Sym3::ZERO; n],
@@ -446,6 +492,11 @@ impl Simulation {
             p.displacement.fill(Vec2::ZERO);
             p.reference_position.copy_from_slice(&p.position);
             p.strain.fill(Sym3::ZERO);
+            // References of the excess pore pressure and of r_u (theory.md 2.6).
+            p.pore_pressure_ref.copy_from_slice(&p.pore_pressure);
+            for i in 0..p.len() {
+                p.vertical_stress_ref[i] = -p.stress[i].yy;
+            }
         }
         for b in &mut self.boundaries {
             b.begin_stage(&stage.kind);
@@ -486,7 +537,7 @@ impl Simulation {
                 damping,
                 equilibrium,
             } => (*damping, *equilibrium),
-            StageKind::Dynamic => (0.0, None),
+            StageKind::Dynamic { damping } => (*damping, None),
         };
         let mut ke_peak: f64 = 0.0;
         let mut dt_range = (f64::INFINITY, 0.0f64);
@@ -494,6 +545,7 @@ impl Simulation {
         loop {
             let stage_time = self.time - start_time;
             let dt = self.evaluate(stage_time, damping, &stage.stabilisation)?;
+            let hold_hydrostatic = matches!(stage.kind, StageKind::Geostatic { .. });
             fallbacks = fallbacks.max(self.work.correction_fallbacks);
             let ke = self.particles.kinetic_energy();
             ke_peak = ke_peak.max(ke);
@@ -536,7 +588,7 @@ impl Simulation {
             // Do not step past the end of the stage.
             let dt = dt.min(stage.duration - stage_time).max(1e-12 * dt);
             dt_range = (dt_range.0.min(dt), dt_range.1.max(dt));
-            self.advance(stage_time, dt)?;
+            self.advance(stage_time, dt, hold_hydrostatic)?;
         }
     }
 }

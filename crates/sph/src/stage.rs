@@ -32,8 +32,13 @@ pub enum StageKind {
         /// Stop criterion; `None` runs for the full duration.
         equilibrium: Option<Equilibrium>,
     },
-    /// Dynamic analysis: no artificial damping, base motion applied.
-    Dynamic,
+    /// Dynamic analysis: base motion applied, pore pressure integrated. `damping` (1/s,
+    /// normally 0) adds the mass damping −c_d v of a quasi-static analysis (consolidation,
+    /// slow loading); theory.md 4.3 uses none while shaking.
+    Dynamic {
+        /// Damping coefficient c_d, 1/s.
+        damping: f64,
+    },
 }
 
 /// One stage of the analysis.

@@ -40,7 +40,7 @@ fn run(threads: usize) -> Simulation {
             },
             Stage {
                 name: "shake".into(),
-                kind: StageKind::Dynamic,
+                kind: StageKind::Dynamic { damping: 0.0 },
                 duration: 0.1,
                 stabilisation: StabilisationParams::default(),
             },
@@ -66,5 +66,56 @@ fn one_and_two_threads_give_bitwise_identical_results() {
             "velocity of particle {i}"
         );
         assert_eq!(pa.stress[i], pb.stress[i], "stress of particle {i}");
+    }
+}
+
+#[test]
+fn saturated_model_is_bitwise_identical_with_one_and_two_threads() {
+    // 1,200 saturated particles (more than two parallel tasks of PAR_MIN_LEN), pore pressure
+    // integrated while the base shakes.
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let column = geosph_sph::verification::SaturatedColumn {
+                width_cells: 40,
+                height_cells: 30,
+                spacing: 0.5,
+                young_modulus: 40e6,
+                poisson_ratio: 0.3,
+                density: 2000.0,
+                void_ratio: 0.8,
+                permeability: 1e-3,
+                water_bulk_modulus: 1e9,
+                gravity: 9.81,
+                inertial: true,
+            };
+            let mut spec = column.spec();
+            spec.base_motion = Some((
+                Motion::Ricker(Ricker::new(0.05, 6.0)),
+                Component::Horizontal,
+            ));
+            let mut sim = Simulation::build(spec).unwrap();
+            let stages = [Stage {
+                name: "shake".into(),
+                kind: StageKind::Dynamic { damping: 0.0 },
+                duration: 0.02,
+                stabilisation: StabilisationParams::default(),
+            }];
+            sim.run(&stages, &mut NoObserver).unwrap();
+            sim
+        })
+    };
+    let (a, b) = (run(1), run(2));
+    assert!(a.step > 100);
+    for i in 0..a.particles.len() {
+        assert_eq!(a.particles.position[i], b.particles.position[i]);
+        assert_eq!(
+            a.particles.pore_pressure[i].to_bits(),
+            b.particles.pore_pressure[i].to_bits()
+        );
+        assert_eq!(a.particles.stress[i], b.particles.stress[i]);
     }
 }

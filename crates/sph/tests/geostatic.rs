@@ -32,7 +32,7 @@ fn gravity_column_settles_to_the_overburden_stress_and_stays_at_rest() {
         },
         Stage {
             name: "rest".into(),
-            kind: StageKind::Dynamic,
+            kind: StageKind::Dynamic { damping: 0.0 },
             duration: 1.0,
             stabilisation: StabilisationParams::default(),
         },

@@ -52,7 +52,7 @@ fn measured_speed(
     let mut rec = ProbeRecorder::new(vec![Vec2::new(1.0, y1), Vec2::new(1.0, y2)]);
     let stages = [Stage {
         name: "shake".into(),
-        kind: StageKind::Dynamic,
+        kind: StageKind::Dynamic { damping: 0.0 },
         duration: t_max,
         stabilisation,
     }];

@@ -40,6 +40,8 @@ pub struct BoundaryContext<'a> {
     pub gravity: f64,
     /// Kernel support radius 2h, m.
     pub support: f64,
+    /// Pore water, if any.
+    pub water: Option<crate::material::Water>,
 }
 
 /// A boundary condition acting through its own boundary particles.

@@ -9,16 +9,19 @@
 //! | fixed (no-slip) | `2 v_w − v_A` (the wall velocity `v_w` at the wall line) | `σ_A + Δσ` |
 //! | free-slip | normal: `2 v_w,n − v_A,n`; tangential: `v_A,t` | mirror of `σ_A` (`σ_xy` sign flipped) `+ Δσ` |
 //!
-//! `Δσ` is the overburden of the gap between A and B: `Δσ_yy = −ρ_A g (y_A − y_B)`,
+//! `Δσ` is the overburden of the gap between A and B in effective stress:
+//! `Δσ_yy = −(ρ_A g − γ_w 1_sat) (y_A − y_B)`,
 //! `Δσ_xx = Δσ_zz = K0 Δσ_yy` (a refinement of the plain copy, theory.md 6.2 [PROPOSAL]), so a
 //! base wall carries the weight of the soil above it without a stress jump.
+//! The pore pressure of B is `p_w,A + γ_w (y_A − y_B)` for an impermeable wall (the neighbours
+//! see it through the no-flow ghost rule) and the hydrostatic value at B for a drained wall.
 //! A boundary particle with no real particle near its mirror point moves with the wall and
 //! carries no stress. Free-slip dummies slide along the wall with their mirror particle, so the
 //! mirror geometry survives the settlement of the static stage; no-slip dummies move only with
 //! the wall.
 
 use super::{Assignment, BoundaryCondition, BoundaryContext};
-use crate::particles::Particles;
+use crate::particles::{Hydraulic, Particles};
 use crate::stage::StageKind;
 use geosph_core::vec2::Mat2;
 use geosph_core::{Sym3, Vec2};
@@ -61,6 +64,7 @@ pub struct Wall {
     mirror: Vec<Option<u32>>,
     motion: Option<(Motion, Component)>,
     prescribed: Option<(Motion, Component)>,
+    drained: bool,
 }
 
 impl Wall {
@@ -82,7 +86,15 @@ impl Wall {
             range,
             motion: None,
             prescribed: None,
+            drained: false,
         }
+    }
+
+    /// Makes the wall drained (its dummies hold the hydrostatic pore pressure and let water
+    /// through) instead of impermeable (theory.md 2.9).
+    pub fn drained(mut self, drained: bool) -> Self {
+        self.drained = drained;
+        self
     }
 
     /// Makes the wall move with `motion` (along `component`) during dynamic stages.
@@ -190,7 +202,7 @@ impl BoundaryCondition for Wall {
 
     fn begin_stage(&mut self, kind: &StageKind) {
         self.motion = match kind {
-            StageKind::Dynamic => self.prescribed.clone(),
+            StageKind::Dynamic { .. } => self.prescribed.clone(),
             StageKind::Geostatic { .. } => None,
         };
     }
@@ -207,11 +219,15 @@ impl BoundaryCondition for Wall {
             let start = self.range.start;
             let mut mirror = std::mem::take(&mut self.mirror);
             let this = &*self;
-            mirror.par_iter_mut().enumerate().for_each(|(k, m)| {
-                *m = this
-                    .find_mirror(particles, ctx, start + k)
-                    .map(|a| a as u32);
-            });
+            mirror
+                .par_iter_mut()
+                .with_min_len(crate::PAR_MIN_LEN)
+                .enumerate()
+                .for_each(|(k, m)| {
+                    *m = this
+                        .find_mirror(particles, ctx, start + k)
+                        .map(|a| a as u32);
+                });
             self.mirror = mirror;
         }
         for (k, b) in self.range.clone().enumerate() {
@@ -240,12 +256,34 @@ impl BoundaryCondition for Wall {
                             };
                             let mat = &ctx.materials[particles.material[a] as usize];
                             let rho_a = particles.density[a];
-                            let dyy = -rho_a
-                                * ctx.gravity
-                                * (particles.position[a].y - particles.position[b].y);
+                            let gap = particles.position[a].y - particles.position[b].y;
+                            let saturated = particles.hydraulic[a] == Hydraulic::Saturated;
+                            let (gamma_w, p_b) = match (saturated, ctx.water) {
+                                (true, Some(w)) => {
+                                    // Weight of the water in the gap: ρ_w g (γ_w when g is the
+                                    // gravity the unit weight was given for).
+                                    let gw = w.density * ctx.gravity;
+                                    let p = if self.drained {
+                                        w.hydrostatic(particles.position[b].y)
+                                    } else {
+                                        particles.pore_pressure[a] + gw * gap
+                                    };
+                                    (gw, p)
+                                }
+                                _ => (0.0, 0.0),
+                            };
+                            // Overburden of the gap in effective stress (buoyant weight below
+                            // the water table).
+                            let dyy = -(rho_a * ctx.gravity - gamma_w) * gap;
                             sb += Sym3::new(mat.k0 * dyy, dyy, mat.k0 * dyy, 0.0);
                             particles.stress[b] = sb;
-                            particles.pore_pressure[b] = 0.0;
+                            particles.pore_pressure[b] = p_b;
+                            particles.porosity[b] = particles.porosity[a];
+                            particles.hydraulic[b] = match (saturated, self.drained) {
+                                (false, _) => Hydraulic::Dry,
+                                (true, false) => Hydraulic::Impermeable,
+                                (true, true) => Hydraulic::Drained,
+                            };
                             particles.density[b] = rho_a;
                             particles.material[b] = particles.material[a];
                             particles.model_state[b] = particles.model_state[a].clone();
@@ -255,6 +293,7 @@ impl BoundaryCondition for Wall {
                             particles.velocity[b] = v_w;
                             particles.stress[b] = Sym3::ZERO;
                             particles.pore_pressure[b] = 0.0;
+                            particles.hydraulic[b] = Hydraulic::Dry;
                         }
                     }
                 }

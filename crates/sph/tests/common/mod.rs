@@ -21,6 +21,7 @@ pub fn soil() -> Material {
         model: AnyModel::LinearElastic(e),
         density: 1800.0,
         k0: 0.35 / 0.65,
+        saturated: None,
     }
 }
 
@@ -44,12 +45,15 @@ pub fn column(
         base,
         base_motion,
         initial_stress: InitialStress::Zero,
+        drained_walls: Default::default(),
         settings: Settings {
             smoothing_length: 1.2 * dx,
             spacing: dx,
             gravity,
             cfl: 0.1,
             fixed_time_step: None,
+            diffusion_number: 0.1,
+            water: None,
         },
     }
 }

@@ -1,0 +1,190 @@
+//! The pore-pressure equation of the u–p formulation (theory.md 2.3, eq. 17; seed eq. 4):
+//!
+//! `dp_w/dt = K_w/n [ −Θ + (1/g) Σ V_j k̄_ij (a_j − a_i)·L_i∇_iW_ij + D_i(h) ]`,
+//!
+//! with the Darcy term written on the total head `h = p_w/γ_w + y` (the two brackets of seed
+//! eq. 4, `D(p_w)/γ_w + D(y)`, are one operator on `h` because eq. 9 is linear in `f`; the
+//! elevation part is scaled by ρ_w g / γ_w so that it vanishes in a model without gravity):
+//!
+//! `D_i(h) = (2/K_i) [ Σ_j V_j k̄_ij h_ji F_ij − k_i (∇h)_i · Σ_j V_j x_ji F_ij ]`,
+//! `F_ij = x_ji·∇_iW_ij / |x_ji|²`, `k̄_ij = 2 k_i k_j / (k_i + k_j)` (eq. 9).
+//!
+//! A hydrostatic field has a uniform head, so every pair difference vanishes and the rate is
+//! zero to round-off (theory.md V0). Neighbours without pore water (dry materials, impermeable
+//! boundaries) take the ghost head `h_j = h_i` (theory.md 2.8): no flow across the pair, while
+//! they still count in `K_i`, `L_i` and the correction sum.
+
+use crate::neighbours::NeighbourList;
+use crate::particles::Hydraulic;
+use geosph_core::Vec2;
+use geosph_core::vec2::Mat2;
+use rayon::prelude::*;
+
+/// Read-only inputs of the pore-pressure rate.
+pub struct PorePressureInputs<'a> {
+    /// Neighbour lists of the real particles.
+    pub neighbours: &'a NeighbourList,
+    /// Volumes, m².
+    pub volume: &'a [f64],
+    /// Positions (elevation = y), m.
+    pub position: &'a [Vec2],
+    /// Pore pressures, Pa.
+    pub pore_pressure: &'a [f64],
+    /// Hydraulic role of each particle.
+    pub hydraulic: &'a [Hydraulic],
+    /// Hydraulic conductivity of each particle (0 where dry), m/s.
+    pub permeability: &'a [f64],
+    /// Porosity of each particle.
+    pub porosity: &'a [f64],
+    /// Correction matrices L.
+    pub correction: &'a [Mat2],
+    /// Laplacian normalisation K_i (real particles).
+    pub laplacian_norm: &'a [f64],
+    /// Volumetric strain rate Θ of each real particle (expansion positive), 1/s.
+    pub divergence: &'a [f64],
+    /// Accelerations a^n of the real particles, m/s².
+    pub acceleration: &'a [Vec2],
+    /// Water bulk modulus K_w, Pa.
+    pub bulk_modulus: f64,
+    /// Water unit weight γ_w, N/m³.
+    pub unit_weight: f64,
+    /// Gravitational acceleration g, m/s².
+    pub gravity: f64,
+    /// ρ_w g / γ_w: 1 normally; 0 in a model without gravity, where the head is p_w/γ_w only.
+    pub elevation_factor: f64,
+    /// Include the inertial seepage term.
+    pub inertial: bool,
+}
+
+/// Writes dp_w/dt (Pa/s) of each real particle into `out` (zero for non-saturated ones).
+pub fn rates(inp: &PorePressureInputs<'_>, out: &mut [f64]) {
+    out.par_iter_mut()
+        .with_min_len(crate::PAR_MIN_LEN)
+        .enumerate()
+        .for_each(|(i, rate)| {
+            if inp.hydraulic[i] != Hydraulic::Saturated {
+                *rate = 0.0;
+                return;
+            }
+            let ki = inp.permeability[i];
+            let gw = inp.unit_weight;
+            let ef = inp.elevation_factor;
+            let head_i = inp.pore_pressure[i] / gw + ef * inp.position[i].y;
+            let ai = inp.acceleration[i];
+            let mut grad = Vec2::ZERO;
+            let mut pair_sum = 0.0;
+            let mut corr = Vec2::ZERO;
+            // Σ V_j k̄ (a_j − a_i) ⊗ ∇_iW, contracted with L_i at the end.
+            let mut inertial = Mat2::ZERO;
+            for p in inp.neighbours.of(i) {
+                let j = p.j as usize;
+                let vj = inp.volume[j];
+                let (head_j, kbar, flowing) = match inp.hydraulic[j] {
+                    Hydraulic::Saturated | Hydraulic::Drained => {
+                        let kj = inp.permeability[j];
+                        let kbar = if ki + kj > 0.0 {
+                            2.0 * ki * kj / (ki + kj)
+                        } else {
+                            0.0
+                        };
+                        (
+                            inp.pore_pressure[j] / gw + ef * inp.position[j].y,
+                            kbar,
+                            true,
+                        )
+                    }
+                    Hydraulic::Dry | Hydraulic::Impermeable => (head_i, ki, false),
+                };
+                let dh = head_j - head_i;
+                // x_ji = −x_ij; F_ij = x_ji·∇_iW / |x_ji|² (> 0).
+                let xji = -p.xij;
+                let f = xji.dot(p.grad) / p.xij.norm2();
+                grad += p.grad * (vj * dh);
+                pair_sum += vj * kbar * dh * f;
+                corr += xji * (vj * f);
+                if inp.inertial && flowing && j < inp.acceleration.len() {
+                    inertial.add_outer(inp.acceleration[j] - ai, p.grad, vj * kbar);
+                }
+            }
+            let li = &inp.correction[i];
+            let grad_h = li.mul_vec(grad);
+            let kn = inp.laplacian_norm[i];
+            let darcy = if kn > 0.0 {
+                2.0 / kn * (pair_sum - ki * grad_h.dot(corr))
+            } else {
+                0.0
+            };
+            let accel = if inp.inertial && inp.gravity > 0.0 {
+                let (m, l) = (&inertial.m, &li.m);
+                (m[0][0] * l[0][0] + m[0][1] * l[0][1] + m[1][0] * l[1][0] + m[1][1] * l[1][1])
+                    / inp.gravity
+            } else {
+                0.0
+            };
+            let n = inp.porosity[i].max(1e-6);
+            *rate = inp.bulk_modulus / n * (-inp.divergence[i] + accel + darcy);
+        });
+}
+
+/// Below this Shepard kernel sum a saturated particle counts as lying on a free surface (for
+/// h = 1.2 Δx: 0.785 on a straight surface, 0.61 at a corner, 0.996 one row below, 1 inside).
+pub const FREE_SURFACE_KERNEL_SUM: f64 = 0.85;
+
+impl crate::simulation::Simulation {
+    /// Advances the pore pressure (eq. 17) and the porosity (eq. 20) of the real particles over
+    /// `dt`, then applies the hydraulic conditions: hydrostatic everywhere when `hold` (the
+    /// geostatic stage), else hydrostatic on drained free surfaces (theory.md 2.9).
+    pub(crate) fn pore_pressure_step(
+        &mut self,
+        water: &crate::material::Water,
+        dt: f64,
+        hold: bool,
+    ) {
+        let n_real = self.particles.n_real;
+        if !hold {
+            let divergence: Vec<f64> = self.work.kinematics.iter().map(|k| k.divergence).collect();
+            let inputs = PorePressureInputs {
+                neighbours: &self.work.neighbours,
+                volume: &self.particles.volume,
+                position: &self.particles.position,
+                pore_pressure: &self.particles.pore_pressure,
+                hydraulic: &self.particles.hydraulic,
+                permeability: &self.work.permeability,
+                porosity: &self.particles.porosity,
+                correction: &self.work.correction,
+                laplacian_norm: &self.work.laplacian_norm,
+                divergence: &divergence,
+                acceleration: &self.particles.acceleration[..n_real],
+                bulk_modulus: water.bulk_modulus,
+                unit_weight: water.unit_weight,
+                gravity: self.settings.gravity,
+                elevation_factor: water.density * self.settings.gravity / water.unit_weight,
+                inertial: water.inertial_seepage,
+            };
+            rates(&inputs, &mut self.work.pore_pressure_rate);
+        }
+        let p = &mut self.particles;
+        let kin = &self.work.kinematics;
+        let rate = &self.work.pore_pressure_rate;
+        let surface = &self.work.kernel_sum;
+        let drained = water.drained_surface;
+        p.pore_pressure[..n_real]
+            .par_iter_mut()
+            .zip(p.porosity[..n_real].par_iter_mut())
+            .zip(p.hydraulic[..n_real].par_iter())
+            .zip(p.position[..n_real].par_iter())
+            .with_min_len(crate::PAR_MIN_LEN)
+            .enumerate()
+            .for_each(|(i, (((pw, n), h), x))| {
+                if *h != Hydraulic::Saturated {
+                    return;
+                }
+                *n = (*n + dt * kin[i].porosity_rate).clamp(1e-3, 0.999);
+                if hold || (drained && surface[i] < FREE_SURFACE_KERNEL_SUM) {
+                    *pw = water.hydrostatic(x.y);
+                } else {
+                    *pw += dt * rate[i];
+                }
+            });
+    }
+}

@@ -1,0 +1,310 @@
+//! Standard verification set-ups with known answers (theory.md 8), shared by the tests, the
+//! examples that draw the documentation figures, and benchmarks.
+
+use crate::boundary::walls::WallKind;
+use crate::lattice::Lattice;
+use crate::material::{Material, Saturation, Water};
+use crate::observer::{Observer, ObserverError, StepView};
+use crate::particles::Hydraulic;
+use crate::simulation::{DrainedWalls, InitialStress, ModelSpec, Settings, SideCondition};
+use crate::stabilisation::StabilisationParams;
+use crate::stage::{Stage, StageKind};
+use crate::{Simulation, SimulationError};
+use geosph_core::{Sym3, Vec2};
+use geosph_materials::{AnyModel, LinearElastic};
+use std::f64::consts::PI;
+
+/// A rectangular column of one saturated linear-elastic material, periodic sides, fixed and
+/// impermeable base, water table at the top surface.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SaturatedColumn {
+    /// Cells across (periodic width = cells × spacing).
+    pub width_cells: usize,
+    /// Cells up.
+    pub height_cells: usize,
+    /// Spacing Δx, m.
+    pub spacing: f64,
+    /// Young's modulus of the skeleton, Pa.
+    pub young_modulus: f64,
+    /// Poisson's ratio of the skeleton.
+    pub poisson_ratio: f64,
+    /// Mixture density ρ_t, kg/m³.
+    pub density: f64,
+    /// Initial void ratio.
+    pub void_ratio: f64,
+    /// Hydraulic conductivity, m/s.
+    pub permeability: f64,
+    /// Water bulk modulus K_w, Pa.
+    pub water_bulk_modulus: f64,
+    /// Gravity, m/s² (0 puts the water table at the base: no hydrostatic pressure).
+    pub gravity: f64,
+    /// Include the inertial seepage term of eq. 17.
+    pub inertial: bool,
+}
+
+impl SaturatedColumn {
+    /// Height H of the column, m.
+    pub fn height(&self) -> f64 {
+        self.height_cells as f64 * self.spacing
+    }
+
+    /// Constrained modulus of the skeleton K + 4G/3, Pa.
+    pub fn constrained_modulus(&self) -> f64 {
+        let (e, nu) = (self.young_modulus, self.poisson_ratio);
+        e * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu))
+    }
+
+    /// Porosity n0.
+    pub fn porosity(&self) -> f64 {
+        self.void_ratio / (1.0 + self.void_ratio)
+    }
+
+    /// The model description.
+    pub fn spec(&self) -> ModelSpec {
+        let mut lattice = Lattice::new(
+            Vec2::ZERO,
+            self.spacing,
+            self.width_cells,
+            self.height_cells,
+        );
+        lattice.cells.fill(Some(0));
+        let nu = self.poisson_ratio;
+        let water = Water {
+            bulk_modulus: self.water_bulk_modulus,
+            unit_weight: 9810.0,
+            density: 1000.0,
+            table: if self.gravity > 0.0 {
+                self.height()
+            } else {
+                0.0
+            },
+            drained_surface: true,
+            inertial_seepage: self.inertial,
+        };
+        ModelSpec {
+            lattice,
+            materials: vec![Material {
+                name: "saturated soil".into(),
+                model: AnyModel::LinearElastic(LinearElastic {
+                    young_modulus: self.young_modulus,
+                    poisson_ratio: nu,
+                }),
+                density: self.density,
+                k0: nu / (1.0 - nu),
+                saturated: Some(Saturation::from_mixture(
+                    self.permeability,
+                    self.density,
+                    self.void_ratio,
+                    water.density,
+                )),
+            }],
+            left: SideCondition::Periodic,
+            right: SideCondition::Periodic,
+            base: SideCondition::Wall(WallKind::Fixed),
+            base_motion: None,
+            initial_stress: InitialStress::K0,
+            drained_walls: DrainedWalls::default(),
+            settings: Settings {
+                smoothing_length: 1.2 * self.spacing,
+                spacing: self.spacing,
+                gravity: self.gravity,
+                cfl: 0.1,
+                fixed_time_step: None,
+                diffusion_number: 0.1,
+                water: Some(water),
+            },
+        }
+    }
+}
+
+/// Terzaghi's excess pore pressure `u/u0` at relative depth `zeta` below the drained top and
+/// time factor `tv` (theory.md eq. 74), summed to convergence.
+pub fn terzaghi_excess(zeta: f64, tv: f64) -> f64 {
+    let mut u = 0.0;
+    for j in 0..400 {
+        let m = (2 * j + 1) as f64;
+        let term =
+            4.0 / (m * PI) * (m * PI * zeta / 2.0).sin() * (-(m * m) * PI * PI / 4.0 * tv).exp();
+        u += term;
+        if term.abs() < 1e-14 && j > 3 {
+            break;
+        }
+    }
+    u
+}
+
+/// One isochrone sample: (T_v, U measured, U of the series at the same points, per particle
+/// row (ζ, u/u0 measured, u/u0 series)).
+pub type IsochroneSample = (f64, f64, f64, Vec<(f64, f64, f64)>);
+
+/// Result of the consolidation benchmark.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Consolidation {
+    /// Initial excess pore pressure u0, Pa.
+    pub u0: f64,
+    /// Coefficient of consolidation c_v, m²/s.
+    pub cv: f64,
+    /// Drainage length H' (impermeable base to the drained top row of particles), m.
+    pub drainage_length: f64,
+    /// For each requested time factor: (T_v, U measured, U of the series at the same points,
+    /// isochrone as (ζ, u/u0 measured, u/u0 series) per particle row).
+    pub samples: Vec<IsochroneSample>,
+    /// Steps taken in the consolidation stage.
+    pub steps: u64,
+    /// Time step of the consolidation stage, s.
+    pub time_step: f64,
+}
+
+/// Records isochrones at the requested times.
+struct Isochrones<'a> {
+    targets: Vec<f64>,
+    next: usize,
+    column: &'a SaturatedColumn,
+    top_row: f64,
+    u0: f64,
+    drainage_length: f64,
+    cv: f64,
+    out: Vec<IsochroneSample>,
+    dt: f64,
+}
+
+impl Observer for Isochrones<'_> {
+    fn observe(&mut self, view: &StepView<'_>) -> Result<(), ObserverError> {
+        self.dt = view.dt;
+        while self.next < self.targets.len()
+            && view.stage_time + 0.5 * view.dt >= self.targets[self.next]
+        {
+            let t = view.stage_time;
+            let tv = self.cv * t / (self.drainage_length * self.drainage_length);
+            let p = &view.sim.particles;
+            let water = view.sim.settings.water.expect("saturated column");
+            let rows = self.column.height_cells;
+            let mut sum = vec![(0.0, 0usize); rows];
+            for i in 0..p.n_real {
+                let row =
+                    ((p.reference_position[i].y / self.column.spacing) as usize).min(rows - 1);
+                let u = p.pore_pressure[i] - water.hydrostatic(p.position[i].y);
+                sum[row].0 += u;
+                sum[row].1 += 1;
+            }
+            let mut iso = Vec::new();
+            let (mut meas, mut theo) = (0.0, 0.0);
+            for (row, (s, c)) in sum.iter().enumerate().take(rows - 1) {
+                let y = (row as f64 + 0.5) * self.column.spacing;
+                let zeta = (self.top_row - y) / self.drainage_length;
+                let um = s / *c as f64 / self.u0;
+                let ut = terzaghi_excess(zeta, tv);
+                meas += um;
+                theo += ut;
+                iso.push((zeta, um, ut));
+            }
+            let n = (rows - 1) as f64;
+            self.out.push((tv, 1.0 - meas / n, 1.0 - theo / n, iso));
+            self.next += 1;
+        }
+        Ok(())
+    }
+}
+
+/// Terzaghi 1D consolidation (theory.md V6): the column settles under gravity (hydrostatic pore
+/// pressure), a surcharge `load` (Pa) is applied on its top row and the undrained state it
+/// produces is set directly (excess u0 = Δσ m_v / (m_v + n/K_w) in the water, the rest in the
+/// skeleton), so that consolidation starts without a stress wave. Isochrones are recorded at
+/// the time factors `tv` (in increasing order). `damping` (1/s) is the mass damping of the
+/// consolidation stage: Terzaghi's solution neglects inertia, and without damping the
+/// instantaneous drainage of the top sends a pressure wave that rings through the column.
+pub fn terzaghi(
+    column: &SaturatedColumn,
+    load: f64,
+    tv: &[f64],
+    damping: f64,
+) -> Result<Consolidation, SimulationError> {
+    let mut sim = Simulation::build(column.spec())?;
+    let dx = column.spacing;
+    let vs = (column.young_modulus / (2.0 * (1.0 + column.poisson_ratio)) / column.density).sqrt();
+    let settle = [Stage {
+        name: "geostatic".into(),
+        kind: StageKind::Geostatic {
+            damping: PI * vs / column.height(),
+            equilibrium: None,
+        },
+        duration: 0.2,
+        stabilisation: StabilisationParams::default(),
+    }];
+    sim.run(&settle, &mut crate::observer::NoObserver)?;
+    let mv = 1.0 / column.constrained_modulus();
+    let n = column.porosity();
+    let kw = column.water_bulk_modulus;
+    let u0 = load * mv / (mv + n / kw);
+    let nu = column.poisson_ratio;
+    let k0 = nu / (1.0 - nu);
+    let top_row = column.height() - 0.5 * dx;
+    {
+        let p = &mut sim.particles;
+        for i in 0..p.n_real {
+            let top = p.position[i].y > column.height() - dx;
+            if top {
+                p.external_force[i] = Vec2::new(0.0, -load * dx);
+            }
+            // Undrained response: the water carries u0, the skeleton Δσ − u0 (oedometric).
+            // The drained top row carries the whole load in its skeleton.
+            let skeleton = if top { load } else { load - u0 };
+            if !top && p.hydraulic[i] == Hydraulic::Saturated {
+                p.pore_pressure[i] += u0;
+            }
+            p.stress[i] += Sym3::new(-k0 * skeleton, -skeleton, -k0 * skeleton, 0.0);
+        }
+    }
+    let h_prime = top_row;
+    let cv = column.permeability / (9810.0 * (mv + n / kw));
+    let targets: Vec<f64> = tv.iter().map(|t| t * h_prime * h_prime / cv).collect();
+    let duration = targets.last().copied().unwrap_or(0.0) * 1.0001 + 1e-6;
+    let mut rec = Isochrones {
+        targets,
+        next: 0,
+        column,
+        top_row,
+        u0,
+        drainage_length: h_prime,
+        cv,
+        out: Vec::new(),
+        dt: 0.0,
+    };
+    let consolidate = [Stage {
+        name: "consolidation".into(),
+        kind: StageKind::Dynamic { damping },
+        duration,
+        stabilisation: StabilisationParams::default(),
+    }];
+    let reports = sim.run(&consolidate, &mut rec)?;
+    Ok(Consolidation {
+        u0,
+        cv,
+        drainage_length: h_prime,
+        samples: rec.out,
+        steps: reports[0].steps,
+        time_step: rec.dt,
+    })
+}
+
+/// The consolidation column used by the test and the documentation figure: 2.5 m of soft
+/// saturated soil (E = 10 MPa, ν = 0.3) at Δx = 6.25 cm (40 rows), K_w = 10 MPa (the fluid
+/// compressibility then matters and the time step stays affordable), k = 1.5e-3 m/s:
+/// c_v = 1.34 m²/s, T_v = 1 after 4.6 s, while the undrained P wave crosses the column in
+/// 0.018 s, so consolidation is slow compared with the skeleton dynamics (with k ten times
+/// larger, T_v = 0.1 falls within the first wave periods and the error there reaches 5–11 %).
+pub fn consolidation_column() -> SaturatedColumn {
+    SaturatedColumn {
+        width_cells: 4,
+        height_cells: 40,
+        spacing: 0.0625,
+        young_modulus: 10e6,
+        poisson_ratio: 0.3,
+        density: 2000.0,
+        void_ratio: 2.0 / 3.0,
+        permeability: 1.5e-3,
+        water_bulk_modulus: 10e6,
+        gravity: 9.81,
+        inertial: true,
+    }
+}

@@ -1,0 +1,230 @@
+//! The u–p formulation (issue 4): hydrostatic rest (V0), Terzaghi consolidation (V6),
+//! undrained loading (Skempton), and the undrained P-wave speed (eq. 28).
+
+mod common;
+
+use geosph_core::Vec2;
+use geosph_motion::{Component, Motion, Ricker};
+use geosph_sph::Simulation;
+use geosph_sph::observer::NoObserver;
+use geosph_sph::stabilisation::StabilisationParams;
+use geosph_sph::stage::{Equilibrium, Stage, StageKind};
+use geosph_sph::verification::{SaturatedColumn, consolidation_column, terzaghi};
+
+#[test]
+fn terzaghi_consolidation_degree_within_three_percent() {
+    let column = consolidation_column();
+    // Mass damping of 10 1/s in the consolidation stage: Terzaghi's solution is quasi-static,
+    // while the instantaneous drainage of the top sends a pressure wave through the column.
+    // Measured without damping: 2.5 %, 0.45 %, 0.56 % at T_v = 0.1, 0.5, 1 (inside the
+    // tolerance, but dominated by that wave); with 10 1/s the wave is gone. The drag of the
+    // damping on the settlement, ρ c_d v H, is below 1 % of the load here.
+    let result = terzaghi(&column, 20e3, &[0.1, 0.5, 1.0], 10.0).unwrap();
+    println!(
+        "u0 = {:.1} kPa, c_v = {:.3} m²/s, H' = {:.4} m, {} steps of {:.3e} s",
+        result.u0 / 1e3,
+        result.cv,
+        result.drainage_length,
+        result.steps,
+        result.time_step
+    );
+    assert_eq!(result.samples.len(), 3);
+    let mut worst: f64 = 0.0;
+    for (tv, measured, series, iso) in &result.samples {
+        let err = (measured - series).abs() / series;
+        println!(
+            "T_v = {tv:.3}: U = {measured:.4} (series {series:.4}), error {:.2} %",
+            100.0 * err
+        );
+        for (z, um, ut) in iso.iter().step_by(4) {
+            println!("   zeta {z:.3}: u/u0 {um:.4} series {ut:.4}");
+        }
+        worst = worst.max(err);
+    }
+    // 3 %: the issue's tolerance on the degree of consolidation.
+    assert!(worst < 0.03);
+}
+
+/// Largest |p_w − hydrostatic| of the real saturated particles, Pa.
+fn max_excess(sim: &Simulation) -> f64 {
+    let water = sim.settings.water.unwrap();
+    let p = &sim.particles;
+    (0..p.n_real)
+        .map(|i| (p.pore_pressure[i] - water.hydrostatic(p.position[i].y)).abs())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn hydrostatic_rest() {
+    // V0: a 10 m saturated column (4 x 40 particles at 0.25 m), hydrostatic pore pressure and
+    // K0 effective stress, K_w = 2.2 GPa, k = 1e-4 m/s.
+    let mut column = consolidation_column();
+    column.spacing = 0.25;
+    column.young_modulus = 40e6;
+    column.water_bulk_modulus = 2.2e9;
+    column.permeability = 1e-4;
+    let mut sim = Simulation::build(column.spec()).unwrap();
+    // 1. The pore-pressure operator on the hydrostatic field at rest: every pair head
+    // difference vanishes, so the rate is zero to round-off. One evaluation at t = 0 with
+    // the velocities and accelerations zeroed isolates the Darcy and inertial terms.
+    sim.evaluate(0.0, 0.0, &StabilisationParams::default())
+        .unwrap();
+    sim.particles.acceleration.fill(Vec2::ZERO);
+    sim.advance(0.0, 1e-9, false).unwrap();
+    let rate = sim
+        .work
+        .pore_pressure_rate
+        .iter()
+        .fold(0.0f64, |a, b| a.max(b.abs()));
+    println!("hydrostatic field at rest: max |dp/dt| = {rate:.3e} Pa/s");
+    // Round-off of heads of ~10 m (1e-15 relative) times K_w/n (5e9 Pa) over a kernel
+    // support of 0.6 m: ~1e-4 Pa/s; a 1 mm head error would give 1e4 Pa/s.
+    assert!(rate < 1e-2, "{rate}");
+    // 2. A damped geostatic stage removes the small SPH imbalance of the K0 state, then the
+    // column must stay at rest with the pore pressure integrated.
+    let vs = (40e6 / 2.6 / 2000.0f64).sqrt();
+    let stages = [
+        Stage {
+            name: "geostatic".into(),
+            kind: StageKind::Geostatic {
+                damping: std::f64::consts::PI * vs / column.height(),
+                equilibrium: Some(Equilibrium {
+                    kinetic_energy_ratio: 1e-12,
+                    max_speed: 1e-8,
+                }),
+            },
+            duration: 5.0,
+            stabilisation: StabilisationParams::default(),
+        },
+        Stage {
+            name: "rest".into(),
+            kind: StageKind::Dynamic { damping: 0.0 },
+            duration: 1.0,
+            stabilisation: StabilisationParams::default(),
+        },
+    ];
+    let reports = sim.run(&stages, &mut NoObserver).unwrap();
+    println!(
+        "geostatic: {} steps, ended by {:?}; after 1 s: max speed {:.3e} m/s, max |p - p_hyd| {:.3e} Pa",
+        reports[0].steps,
+        reports[0].end,
+        reports[1].max_speed,
+        max_excess(&sim)
+    );
+    assert!(reports[1].max_speed < 1e-6, "{}", reports[1].max_speed);
+}
+
+#[test]
+fn undrained_loading_is_carried_by_the_water() {
+    // A 5 m column (4 x 20 at 0.25 m) of low permeability (1e-12 m/s: no drainage over the
+    // test), K_w = 2.2 GPa, skeleton M = 13.5 MPa: the oedometric Skempton ratio
+    // B = m_v / (m_v + n/K_w) = 0.9976. The 20 kPa surcharge is ramped over 0.2 s (many wave
+    // periods, so the response is quasi-static) in damped steps, then held.
+    let mut column = consolidation_column();
+    column.spacing = 0.25;
+    column.height_cells = 20;
+    column.water_bulk_modulus = 2.2e9;
+    column.permeability = 1e-12;
+    let mut sim = Simulation::build(column.spec()).unwrap();
+    let vs = (10e6 / 2.6 / 2000.0f64).sqrt();
+    let settle = [Stage {
+        name: "geostatic".into(),
+        kind: StageKind::Geostatic {
+            damping: std::f64::consts::PI * vs / column.height(),
+            equilibrium: None,
+        },
+        duration: 0.3,
+        stabilisation: StabilisationParams::default(),
+    }];
+    sim.run(&settle, &mut NoObserver).unwrap();
+    let p0 = sim.particles.pore_pressure.clone();
+    let load = 20e3;
+    let dx = column.spacing;
+    let top: Vec<usize> = (0..sim.particles.n_real)
+        .filter(|&i| sim.particles.position[i].y > column.height() - dx)
+        .collect();
+    let steps = 20;
+    for k in 1..=steps + 10 {
+        let f = load * (k.min(steps) as f64 / steps as f64);
+        for &i in &top {
+            sim.particles.external_force[i] = Vec2::new(0.0, -f * dx);
+        }
+        let stage = [Stage {
+            name: format!("load {k}"),
+            kind: StageKind::Dynamic { damping: 60.0 },
+            duration: 0.01,
+            stabilisation: StabilisationParams::default(),
+        }];
+        sim.run(&stage, &mut NoObserver).unwrap();
+    }
+    let mv = 1.0 / column.constrained_modulus();
+    let b = mv / (mv + column.porosity() / column.water_bulk_modulus);
+    // Mid-depth rows, away from the drained top and the base.
+    let p = &sim.particles;
+    let (mut sum, mut count) = (0.0, 0);
+    for (i, p0i) in p0.iter().enumerate().take(p.n_real) {
+        let y = p.reference_position[i].y;
+        if (1.0..4.0).contains(&y) {
+            sum += p.pore_pressure[i] - p0i;
+            count += 1;
+        }
+    }
+    let measured = sum / count as f64 / load;
+    let err = (measured - b).abs() / b;
+    println!(
+        "undrained loading: B = {measured:.4} (theory {b:.4}), error {:.2} %",
+        100.0 * err
+    );
+    // 2 %: the issue's tolerance.
+    assert!(err < 0.02);
+}
+
+#[test]
+fn undrained_p_wave_speed() {
+    // Eq. 28: Vp = sqrt((K + 4G/3 + K_w/n) / rho_t). Periodic saturated column 60 m high at
+    // 0.5 m, E = 40 MPa, nu = 0.35, e0 = 0.8 (n = 0.444), K_w = 1 GPa, k = 1e-6 m/s, no gravity
+    // (no hydrostatic pressure), a vertical 40 Hz Ricker pulse at the base: wavelength 27 m
+    // = 54 spacings.
+    let column = SaturatedColumn {
+        width_cells: 4,
+        height_cells: 120,
+        spacing: 0.5,
+        young_modulus: 40e6,
+        poisson_ratio: 0.35,
+        density: 2000.0,
+        void_ratio: 0.8,
+        permeability: 1e-6,
+        water_bulk_modulus: 1e9,
+        gravity: 0.0,
+        inertial: true,
+    };
+    let vp = ((column.constrained_modulus() + column.water_bulk_modulus / column.porosity())
+        / column.density)
+        .sqrt();
+    let mut spec = column.spec();
+    spec.base_motion = Some((Motion::Ricker(Ricker::new(0.01, 40.0)), Component::Vertical));
+    let mut sim = Simulation::build(spec).unwrap();
+    let (y1, y2) = (10.0, 35.0);
+    let mut rec = common::ProbeRecorder::new(vec![Vec2::new(1.0, y1), Vec2::new(1.0, y2)]);
+    // The reflection from the top reaches y = 35 m at t0 + 85/Vp = 0.115 s.
+    let t_max = 0.1;
+    let stages = [Stage {
+        name: "pulse".into(),
+        kind: StageKind::Dynamic { damping: 0.0 },
+        duration: t_max,
+        stabilisation: StabilisationParams {
+            artificial_stress: 0.0,
+            ..Default::default()
+        },
+    }];
+    sim.run(&stages, &mut rec).unwrap();
+    let vy = |k: usize| -> Vec<f64> { rec.velocity[k].iter().map(|v| v.y).collect() };
+    let d = common::delay(&rec.times, &vy(0), &vy(1), t_max);
+    let measured = (y2 - y1) / d;
+    let err = (measured - vp).abs() / vp;
+    println!(
+        "undrained Vp: measured {measured:.1} m/s, eq. 28 {vp:.1} m/s, error {:.2} %",
+        100.0 * err
+    );
+    assert!(err < 0.02);
+}
