@@ -228,3 +228,85 @@ fn undrained_p_wave_speed() {
     );
     assert!(err < 0.02);
 }
+
+#[test]
+fn a_dry_layer_over_saturated_soil_is_an_impermeable_interface() {
+    // Saturated sand (y < 5 m) under dry clay (y > 5 m), water table at the interface, an
+    // excess pore pressure u0 set in the sand. With a drained surface the sand would lose it
+    // through the top in about a second (k = 1e-2 m/s, c_v ~ 10 m²/s over 5 m); under the dry
+    // layer the interface is impermeable (ghost rule, theory.md 2.8) and the impermeable base
+    // keeps it too, so the excess must stay (its mean changes only by the skeleton's own
+    // compressibility).
+    let column = SaturatedColumn {
+        width_cells: 4,
+        height_cells: 20,
+        spacing: 0.5,
+        young_modulus: 40e6,
+        poisson_ratio: 0.3,
+        density: 2000.0,
+        void_ratio: 0.8,
+        permeability: 1e-2,
+        water_bulk_modulus: 1e8,
+        gravity: 9.81,
+        inertial: true,
+    };
+    let run = |with_clay: bool| -> f64 {
+        let mut spec = column.spec();
+        let dry = geosph_sph::material::Material {
+            name: "clay".into(),
+            saturated: None,
+            ..spec.materials[0].clone()
+        };
+        spec.materials.push(dry);
+        for j in 10..20 {
+            for i in 0..4 {
+                spec.lattice
+                    .set(i, j, if with_clay { Some(1) } else { None });
+            }
+        }
+        spec.settings.water.as_mut().unwrap().table = 5.0;
+        let mut sim = Simulation::build(spec).unwrap();
+        let settle = [Stage {
+            name: "geostatic".into(),
+            kind: StageKind::Geostatic {
+                damping: 30.0,
+                equilibrium: None,
+            },
+            duration: 0.3,
+            stabilisation: StabilisationParams::default(),
+        }];
+        sim.run(&settle, &mut NoObserver).unwrap();
+        let u0 = 10e3;
+        let sand: Vec<usize> = (0..sim.particles.n_real)
+            .filter(|&i| sim.particles.hydraulic[i] == geosph_sph::particles::Hydraulic::Saturated)
+            .collect();
+        assert_eq!(sand.len(), 40);
+        for &i in &sand {
+            sim.particles.pore_pressure[i] += u0;
+            sim.particles.stress[i] += geosph_core::Sym3::iso(u0);
+        }
+        let hold = [Stage {
+            name: "hold".into(),
+            kind: StageKind::Dynamic { damping: 30.0 },
+            duration: 1.0,
+            stabilisation: StabilisationParams::default(),
+        }];
+        sim.run(&hold, &mut NoObserver).unwrap();
+        let water = sim.settings.water.unwrap();
+        let mean: f64 = sand
+            .iter()
+            .map(|&i| {
+                sim.particles.pore_pressure[i] - water.hydrostatic(sim.particles.position[i].y)
+            })
+            .sum::<f64>()
+            / sand.len() as f64;
+        mean / u0
+    };
+    let (under_clay, exposed) = (run(true), run(false));
+    println!(
+        "mean excess after 1 s: under the dry layer {under_clay:.4} u0, with a drained surface {exposed:.4} u0"
+    );
+    assert!((under_clay - 1.0).abs() < 0.02, "{under_clay}");
+    // The same sand with its surface exposed drains: the test can tell the two apart.
+    assert!(exposed < 0.5, "{exposed}");
+}
