@@ -388,6 +388,55 @@ pub struct Boundaries {
     /// Pore-water condition of free surfaces of saturated soil (default drained).
     #[serde(default = "default_surface_drainage")]
     pub surface_drainage: DrainageSpec,
+    /// Left side in dynamic stages: `free-field` or `same` (default: as in static stages).
+    #[serde(default)]
+    pub dynamic_left: DynamicSideSpec,
+    /// Right side in dynamic stages: `free-field` or `same`.
+    #[serde(default)]
+    pub dynamic_right: DynamicSideSpec,
+    /// Base in dynamic stages: `compliant` or `same`.
+    #[serde(default)]
+    pub dynamic_base: DynamicBaseSpec,
+    /// The elastic half-space under a compliant base.
+    pub half_space: Option<HalfSpaceSpec>,
+}
+
+/// A lateral side in dynamic stages.
+#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum DynamicSideSpec {
+    /// As in static stages.
+    #[default]
+    Same,
+    /// Free-field column and dashpots (theory.md 6.3).
+    FreeField,
+}
+
+/// The base in dynamic stages.
+#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum DynamicBaseSpec {
+    /// As in static stages (a rigid base, moving with [motion] if it is a wall).
+    #[default]
+    Same,
+    /// Compliant base: the motion enters as a stress, dashpots absorb (theory.md 6.4).
+    Compliant,
+}
+
+/// `[boundaries.half_space]`: give the two wave speeds, or Young's modulus and Poisson's ratio.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct HalfSpaceSpec {
+    /// Density ρ_r, kg/m³.
+    pub density: f64,
+    /// Shear-wave speed C_s, m/s.
+    pub shear_wave_speed: Option<f64>,
+    /// Compressional-wave speed C_p, m/s.
+    pub p_wave_speed: Option<f64>,
+    /// Young's modulus, Pa (instead of the wave speeds).
+    pub young_modulus: Option<f64>,
+    /// Poisson's ratio (with `young_modulus`).
+    pub poisson_ratio: Option<f64>,
 }
 
 fn default_surface_drainage() -> DrainageSpec {
@@ -411,6 +460,10 @@ impl Default for Boundaries {
             right_drainage: DrainageSpec::Impermeable,
             base_drainage: DrainageSpec::Impermeable,
             surface_drainage: DrainageSpec::Drained,
+            dynamic_left: DynamicSideSpec::Same,
+            dynamic_right: DynamicSideSpec::Same,
+            dynamic_base: DynamicBaseSpec::Same,
+            half_space: None,
         }
     }
 }

@@ -16,7 +16,9 @@ use geosph_sph::lattice::Lattice;
 use geosph_sph::material::{Material, Saturation, Water};
 use geosph_sph::stabilisation::StabilisationParams;
 use geosph_sph::stage::{Equilibrium, Stage, StageKind};
-use geosph_sph::{DrainedWalls, InitialStress, ModelSpec, Settings, SideCondition};
+use geosph_sph::{
+    DrainedWalls, HalfSpace, InitialStress, ModelSpec, SeismicBoundaries, Settings, SideCondition,
+};
 use std::path::{Path, PathBuf};
 
 /// A probe ready to record.
@@ -918,6 +920,90 @@ fn build(ctx: &Ctx<'_>, case: Case, base_dir: &Path, stem: &str) -> Result<Plan,
             ))
         }
     };
+    // Seismic boundaries of the dynamic stages.
+    let hk = |k: &str| KeyPath::root("boundaries").key("half_space").key(k);
+    let compliant_base = match (b.dynamic_base, &b.half_space) {
+        (DynamicBaseSpec::Same, _) => None,
+        (DynamicBaseSpec::Compliant, None) => {
+            return Err(ctx.err(
+                bk("dynamic_base"),
+                "a compliant base needs [boundaries.half_space] (density and wave speeds, or Young's modulus and Poisson's ratio)",
+            ));
+        }
+        (DynamicBaseSpec::Compliant, Some(h)) => {
+            if !matches!(base, SideCondition::Wall(_)) {
+                return Err(ctx.err(
+                    bk("base"),
+                    "a compliant base needs a `fixed` or `free-slip` base for the static stages",
+                ));
+            }
+            let density = ctx.positive(hk("density"), h.density, "kg/m³")?;
+            let (cs, cp) = match (
+                h.shear_wave_speed,
+                h.p_wave_speed,
+                h.young_modulus,
+                h.poisson_ratio,
+            ) {
+                (Some(cs), Some(cp), None, None) => {
+                    let cs = ctx.positive(hk("shear_wave_speed"), cs, "m/s")?;
+                    let cp = ctx.positive(hk("p_wave_speed"), cp, "m/s")?;
+                    if cp <= cs * 2f64.sqrt() {
+                        return Err(ctx.err(
+                            hk("p_wave_speed"),
+                            format!("the P-wave speed must exceed √2 times the S-wave speed ({:.1} m/s)", cs * 2f64.sqrt()),
+                        ));
+                    }
+                    (cs, cp)
+                }
+                (None, None, Some(e), Some(nu)) => {
+                    let e = ctx.positive(hk("young_modulus"), e, "Pa")?;
+                    let nu = ctx.finite(&hk("poisson_ratio"), nu)?;
+                    if !(nu > -1.0 && nu < 0.5) {
+                        return Err(ctx.err(
+                            hk("poisson_ratio"),
+                            format!("Poisson's ratio must lie in (-1, 0.5), found {nu}"),
+                        ));
+                    }
+                    let g = e / (2.0 * (1.0 + nu));
+                    let m = e * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu));
+                    ((g / density).sqrt(), (m / density).sqrt())
+                }
+                _ => {
+                    return Err(ctx.err(
+                        KeyPath::root("boundaries").key("half_space"),
+                        "give either shear_wave_speed and p_wave_speed, or young_modulus and poisson_ratio",
+                    ));
+                }
+            };
+            Some(HalfSpace {
+                density,
+                s_wave_speed: cs,
+                p_wave_speed: cp,
+            })
+        }
+    };
+    if b.half_space.is_some() && compliant_base.is_none() {
+        return Err(ctx.err(
+            KeyPath::root("boundaries").key("half_space"),
+            "a half-space is only used by `dynamic_base = \"compliant\"`",
+        ));
+    }
+    for (key, spec, cond) in [
+        ("dynamic_left", b.dynamic_left, left),
+        ("dynamic_right", b.dynamic_right, right),
+    ] {
+        if spec == DynamicSideSpec::FreeField && !matches!(cond, SideCondition::Wall(_)) {
+            return Err(ctx.err(
+                bk(key),
+                "a free-field side needs a `free-slip` or `fixed` wall on that side for the static stages",
+            ));
+        }
+    }
+    let seismic = SeismicBoundaries {
+        compliant_base,
+        free_field_left: b.dynamic_left == DynamicSideSpec::FreeField,
+        free_field_right: b.dynamic_right == DynamicSideSpec::FreeField,
+    };
     if base_motion.is_some() && !matches!(base, SideCondition::Wall(_)) {
         return Err(ctx.err(
             bk("base"),
@@ -1086,6 +1172,7 @@ fn build(ctx: &Ctx<'_>, case: Case, base_dir: &Path, stem: &str) -> Result<Plan,
         right,
         base,
         base_motion,
+        seismic,
         drained_walls: DrainedWalls {
             left: case.boundaries.left_drainage == DrainageSpec::Drained,
             right: case.boundaries.right_drainage == DrainageSpec::Drained,

@@ -8,6 +8,7 @@
 //! `Δt` for a constant step and to the start-up rule `v^{1/2} = v^0 + Δt a^0 / 2` when
 //! `Δt_{−1} = 0`.
 
+use crate::boundary::free_field::FreeFieldProfile;
 use crate::boundary::{Assignment, BoundaryContext};
 use crate::momentum::{MomentumInputs, accelerations, stress_times_correction};
 use crate::operators::{correction_matrices, velocity_gradient};
@@ -41,16 +42,50 @@ fn lap(t: &mut Instant, acc: &mut f64) {
 }
 
 impl Simulation {
+    /// Rebuilds the neighbour data at the current positions and assigns the boundary particles
+    /// for `t^n` in their current mode (used at a stage switch).
+    pub(crate) fn refresh_boundaries(&mut self) -> Result<(), SimulationError> {
+        let n_real = self.particles.n_real;
+        let time = self.time;
+        self.work
+            .grid
+            .build(
+                &self.particles.position,
+                self.kernel.support(),
+                self.periodic,
+            )
+            .map_err(|source| SimulationError::Neighbours { time, source })?;
+        self.work.neighbours.build(
+            &self.work.grid,
+            &self.particles.position,
+            n_real,
+            &self.kernel,
+        );
+        correction_matrices(
+            &self.work.neighbours,
+            &self.particles.volume,
+            self.kernel.value(0.0),
+            &mut self.work.correction[..n_real],
+            &mut self.work.laplacian_norm,
+            &mut self.work.kernel_sum,
+        );
+        self.assign_boundaries(Assignment::Integer { stage_time: 0.0 });
+        Ok(())
+    }
+
     /// Assigns boundary particles for `what`, one boundary condition after the other.
     fn assign_boundaries(&mut self, what: Assignment) {
         let mut boundaries = std::mem::take(&mut self.boundaries);
         {
+            let profiles: Vec<FreeFieldProfile> =
+                self.free_field.iter().map(|f| f.profile.clone()).collect();
             let ctx = BoundaryContext {
                 grid: &self.work.grid,
                 materials: &self.materials,
                 gravity: self.settings.gravity,
                 support: self.kernel.support(),
                 water: self.settings.water,
+                free_field: &profiles,
             };
             for b in &mut boundaries {
                 b.assign(&mut self.particles, &mut self.work.correction, &ctx, what);

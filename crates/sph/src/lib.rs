@@ -34,6 +34,8 @@ pub use material::{Saturation, Water};
 /// Tiny models (verification columns) are then not slowed down by task scheduling; results
 /// stay independent of the thread count because every loop is a gather.
 pub const PAR_MIN_LEN: usize = 512;
+pub use boundary::compliant_base::HalfSpace;
 pub use simulation::{
-    DrainedWalls, InitialStress, ModelSpec, Settings, SideCondition, Simulation, SimulationError,
+    DrainedWalls, InitialStress, ModelSpec, SeismicBoundaries, Settings, SideCondition, Simulation,
+    SimulationError,
 };

@@ -1,7 +1,9 @@
 //! A ready-to-run model: particles, materials, boundaries, settings and the stage loop.
 
-use crate::boundary::BoundaryCondition;
+use crate::boundary::compliant_base::{CompliantBase, HalfSpace};
+use crate::boundary::free_field::{FreeFieldColumn, FreeFieldProfile, FreeFieldSide};
 use crate::boundary::walls::{Side, Wall, WallKind};
+use crate::boundary::{BoundaryCondition, BoundaryContext};
 use crate::kernel::CubicSpline;
 use crate::lattice::Lattice;
 use crate::material::{Material, Water};
@@ -88,8 +90,22 @@ pub struct ModelSpec {
     pub initial_stress: InitialStress,
     /// Which walls are drained (hold the hydrostatic pore pressure) rather than impermeable.
     pub drained_walls: DrainedWalls,
+    /// Seismic boundaries of the dynamic stages (compliant base, free-field sides).
+    pub seismic: SeismicBoundaries,
     /// Solver settings.
     pub settings: Settings,
+}
+
+/// Boundaries that replace the static walls during dynamic stages (theory.md 4.3, 6.3–6.4).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SeismicBoundaries {
+    /// Compliant base on this half-space (the base must be a wall in static stages); the base
+    /// motion is then the incident velocity of the half-space.
+    pub compliant_base: Option<HalfSpace>,
+    /// Free-field column and boundary on the left side (a wall in static stages).
+    pub free_field_left: bool,
+    /// Free-field column and boundary on the right side.
+    pub free_field_right: bool,
 }
 
 /// Why a model could not be built or a run could not continue.
@@ -210,6 +226,8 @@ pub struct Simulation {
     pub materials: Vec<Material>,
     /// Boundary conditions that own boundary particles.
     pub boundaries: Vec<Box<dyn BoundaryCondition>>,
+    /// Free-field columns run in lockstep with the model (theory.md 6.3).
+    pub free_field: Vec<FreeFieldColumn>,
     /// Periodicity in x, if the lateral sides are periodic.
     pub periodic: Option<PeriodicX>,
     /// Kernel.
@@ -230,6 +248,59 @@ pub struct Simulation {
 /// real particles (3 for h = 1.2 Δx, 4 for h = 1.5 Δx; theory.md 6.1).
 pub fn boundary_layers(smoothing_ratio: f64) -> usize {
     (2.0 * smoothing_ratio).floor() as usize + 1
+}
+
+/// Width of a free-field column in particles (theory.md 6.3: 4 Δx, periodic).
+pub const FREE_FIELD_WIDTH: usize = 4;
+
+/// The free-field column of one side: the layering of lattice column `edge`, 4 Δx wide,
+/// periodic, on the same base (wall in static stages, the same compliant base and incident
+/// motion in dynamic ones).
+fn free_field_column(
+    spec: &ModelSpec,
+    side: Side,
+    edge: isize,
+) -> Result<FreeFieldColumn, SimulationError> {
+    let lat = &spec.lattice;
+    let mut rows = 0usize;
+    while lat.get(edge, rows as isize).is_some() {
+        rows += 1;
+    }
+    let above = (rows..lat.ny).any(|j| lat.get(edge, j as isize).is_some());
+    if rows == 0 || above {
+        return Err(SimulationError::Invalid(format!(
+            "a free-field column needs the {} edge of the model to be filled from the base up without gaps",
+            if side == Side::Left { "left" } else { "right" }
+        )));
+    }
+    let mut column = Lattice::new(lat.origin, lat.spacing, FREE_FIELD_WIDTH, rows);
+    for j in 0..rows {
+        for i in 0..FREE_FIELD_WIDTH {
+            column.set(i, j, lat.get(edge, j as isize));
+        }
+    }
+    let column_spec = ModelSpec {
+        lattice: column,
+        materials: spec.materials.clone(),
+        left: SideCondition::Periodic,
+        right: SideCondition::Periodic,
+        base: spec.base,
+        base_motion: spec.base_motion.clone(),
+        initial_stress: spec.initial_stress,
+        drained_walls: DrainedWalls {
+            left: false,
+            right: false,
+            base: spec.drained_walls.base,
+        },
+        seismic: SeismicBoundaries {
+            compliant_base: spec.seismic.compliant_base,
+            free_field_left: false,
+            free_field_right: false,
+        },
+        settings: spec.settings.clone(),
+    };
+    let sim = Simulation::build(column_spec)?;
+    Ok(FreeFieldColumn::new(side, sim, FREE_FIELD_WIDTH))
 }
 
 /// Applies the K0 geostatic stress of [`InitialStress::K0`] to the real particles, which were
@@ -379,9 +450,17 @@ impl Simulation {
                 Side::Left => spec.drained_walls.left,
                 _ => spec.drained_walls.right,
             };
-            boundaries.push(Box::new(
-                Wall::new(side, kind, line, (None, None), start..particles.len()).drained(drained),
-            ));
+            let wall =
+                Wall::new(side, kind, line, (None, None), start..particles.len()).drained(drained);
+            let free_field = match side {
+                Side::Left => spec.seismic.free_field_left,
+                _ => spec.seismic.free_field_right,
+            };
+            if free_field {
+                boundaries.push(Box::new(FreeFieldSide::new(wall, dx)));
+            } else {
+                boundaries.push(Box::new(wall));
+            }
         }
         if let Some(kind) = wall_kind(spec.base) {
             let start = particles.len();
@@ -409,10 +488,29 @@ impl Simulation {
                 start..particles.len(),
             );
             wall = wall.drained(spec.drained_walls.base);
-            if let Some((motion, component)) = spec.base_motion.clone() {
-                wall = wall.with_motion(motion, component);
+            match spec.seismic.compliant_base {
+                Some(half_space) => boundaries.push(Box::new(CompliantBase::new(
+                    wall,
+                    half_space,
+                    spec.base_motion.clone(),
+                    dx,
+                ))),
+                None => {
+                    if let Some((motion, component)) = spec.base_motion.clone() {
+                        wall = wall.with_motion(motion, component);
+                    }
+                    boundaries.push(Box::new(wall));
+                }
             }
-            boundaries.push(Box::new(wall));
+        }
+        let mut free_field = Vec::new();
+        for (side, wanted, edge) in [
+            (Side::Left, spec.seismic.free_field_left, 0isize),
+            (Side::Right, spec.seismic.free_field_right, nx - 1),
+        ] {
+            if wanted {
+                free_field.push(free_field_column(&spec, side, edge)?);
+            }
         }
         let n = particles.len();
         let n_real = particles.n_real;
@@ -434,6 +532,7 @@ impl Simulation {
             particles,
             materials: spec.materials,
             boundaries,
+            free_field,
             periodic,
             kernel,
             settings,
@@ -477,7 +576,11 @@ impl Simulation {
 
     /// Applies the switch into a stage (theory.md 4.3): at the start of a dynamic stage that
     /// follows a geostatic one, velocities, accelerations and displacements are reset.
-    fn begin_stage(&mut self, stage: &Stage, previous: Option<&Stage>) {
+    fn begin_stage(
+        &mut self,
+        stage: &Stage,
+        previous: Option<&Stage>,
+    ) -> Result<(), SimulationError> {
         let after_geostatic =
             previous.is_some_and(|p| matches!(p.kind, StageKind::Geostatic { .. }));
         let p = &mut self.particles;
@@ -498,9 +601,36 @@ impl Simulation {
                 p.vertical_stress_ref[i] = -p.stress[i].yy;
             }
         }
-        for b in &mut self.boundaries {
-            b.begin_stage(&stage.kind);
+        // The boundaries record their static state (theory.md eqs. 61, 64) from an up-to-date
+        // assignment of the previous mode.
+        self.refresh_boundaries()?;
+        let mut boundaries = std::mem::take(&mut self.boundaries);
+        {
+            let profiles: Vec<FreeFieldProfile> =
+                self.free_field.iter().map(|f| f.profile.clone()).collect();
+            let ctx = BoundaryContext {
+                grid: &self.work.grid,
+                materials: &self.materials,
+                gravity: self.settings.gravity,
+                support: self.kernel.support(),
+                water: self.settings.water,
+                free_field: &profiles,
+            };
+            for b in &mut boundaries {
+                b.begin_stage(&stage.kind, &self.particles, &ctx);
+            }
         }
+        self.boundaries = boundaries;
+        for ff in &mut self.free_field {
+            ff.sim.begin_stage(stage, previous)?;
+            if matches!(stage.kind, StageKind::Dynamic { .. })
+                && !previous.is_some_and(|p| matches!(p.kind, StageKind::Dynamic { .. }))
+            {
+                ff.record_static();
+            }
+            ff.update_profile();
+        }
+        Ok(())
     }
 
     /// Runs the stages in order, reporting to `observer`.
@@ -511,7 +641,7 @@ impl Simulation {
     ) -> Result<Vec<StageReport>, SimulationError> {
         let mut reports = Vec::new();
         for (k, stage) in stages.iter().enumerate() {
-            self.begin_stage(stage, k.checked_sub(1).map(|p| &stages[p]));
+            self.begin_stage(stage, k.checked_sub(1).map(|p| &stages[p]))?;
             observer
                 .stage_started(self, k)
                 .map_err(SimulationError::Observer)?;
@@ -544,7 +674,15 @@ impl Simulation {
         let mut fallbacks = 0usize;
         loop {
             let stage_time = self.time - start_time;
-            let dt = self.evaluate(stage_time, damping, &stage.stabilisation)?;
+            // Free-field columns first: the model's sides take their state at t^n.
+            let mut dt_ff = f64::INFINITY;
+            for ff in &mut self.free_field {
+                dt_ff = dt_ff.min(ff.sim.evaluate(stage_time, damping, &stage.stabilisation)?);
+                ff.update_profile();
+            }
+            let dt = self
+                .evaluate(stage_time, damping, &stage.stabilisation)?
+                .min(dt_ff);
             let hold_hydrostatic = matches!(stage.kind, StageKind::Geostatic { .. });
             fallbacks = fallbacks.max(self.work.correction_fallbacks);
             let ke = self.particles.kinetic_energy();
@@ -588,6 +726,10 @@ impl Simulation {
             // Do not step past the end of the stage.
             let dt = dt.min(stage.duration - stage_time).max(1e-12 * dt);
             dt_range = (dt_range.0.min(dt), dt_range.1.max(dt));
+            for ff in &mut self.free_field {
+                ff.sim.advance(stage_time, dt, hold_hydrostatic)?;
+                ff.update_half_velocity();
+            }
             self.advance(stage_time, dt, hold_hydrostatic)?;
         }
     }

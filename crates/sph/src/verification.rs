@@ -104,6 +104,7 @@ impl SaturatedColumn {
             base_motion: None,
             initial_stress: InitialStress::K0,
             drained_walls: DrainedWalls::default(),
+            seismic: Default::default(),
             settings: Settings {
                 smoothing_length: 1.2 * self.spacing,
                 spacing: self.spacing,
@@ -307,4 +308,160 @@ pub fn consolidation_column() -> SaturatedColumn {
         gravity: 9.81,
         inertial: true,
     }
+}
+
+/// Analytic surface-to-outcrop transfer function of a uniform elastic layer of height `h` and
+/// shear-wave speed `vs` on an elastic half-space with impedance ratio `alpha_z = ρ Vs / (ρ_r V_r)`
+/// (theory.md eq. 69).
+pub fn layer_transfer(f: f64, h: f64, vs: f64, alpha_z: f64) -> f64 {
+    let kh = 2.0 * PI * f / vs * h;
+    1.0 / (kh.cos().powi(2) + (alpha_z * kh.sin()).powi(2)).sqrt()
+}
+
+/// Amplitude of the discrete Fourier transform of `signal` (uniform step `dt`) at each
+/// frequency of `freqs` (a direct sum: exact at any frequency, for short records).
+pub fn dft_amplitude(signal: &[f64], dt: f64, freqs: &[f64]) -> Vec<f64> {
+    freqs
+        .iter()
+        .map(|&f| {
+            let w = 2.0 * PI * f * dt;
+            let (mut re, mut im) = (0.0, 0.0);
+            for (k, s) in signal.iter().enumerate() {
+                let a = w * k as f64;
+                re += s * a.cos();
+                im -= s * a.sin();
+            }
+            (re * re + im * im).sqrt() * dt
+        })
+        .collect()
+}
+
+/// Records the horizontal velocity at a point every `interval` seconds.
+struct SurfaceRecorder {
+    point: Vec2,
+    interval: f64,
+    next: f64,
+    samples: Vec<f64>,
+}
+
+impl Observer for SurfaceRecorder {
+    fn observe(&mut self, view: &StepView<'_>) -> Result<(), ObserverError> {
+        // Linear sampling at the fixed interval (the time step is far smaller).
+        while view.stage_time + 0.5 * view.dt >= self.next {
+            let s = view
+                .sim
+                .sample(self.point)
+                .ok_or("surface point outside the model")?;
+            self.samples.push(s.velocity.x);
+            self.next += self.interval;
+        }
+        Ok(())
+    }
+}
+
+/// Result of the site-response benchmark (theory.md V1).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TransferFunction {
+    /// Frequencies, Hz.
+    pub freqs: Vec<f64>,
+    /// Measured |surface / outcrop| at each frequency.
+    pub measured: Vec<f64>,
+    /// Analytic |H(f)| (eq. 69).
+    pub analytic: Vec<f64>,
+}
+
+/// Site response of a periodic elastic column (`rows` × 4 at `dx`, shear-wave speed `vs`,
+/// ν = 0.3, density `rho`) on a compliant base (half-space `rho_r`, `vr`), excited by a Ricker
+/// incident wave of peak frequency `fp` for `duration` seconds. The surface motion is sampled at
+/// 200 Hz and divided by the outcrop motion 2 v_in in the frequency domain.
+#[allow(clippy::too_many_arguments)]
+pub fn site_response(
+    rows: usize,
+    dx: f64,
+    vs: f64,
+    rho: f64,
+    vr: f64,
+    rho_r: f64,
+    fp: f64,
+    duration: f64,
+    freqs: &[f64],
+) -> Result<TransferFunction, SimulationError> {
+    use crate::boundary::compliant_base::HalfSpace;
+    use crate::simulation::SeismicBoundaries;
+    use geosph_motion::{Component, Motion, Ricker, VelocityHistory};
+    let nu: f64 = 0.3;
+    let g = rho * vs * vs;
+    let mut lattice = Lattice::new(Vec2::ZERO, dx, 4, rows);
+    lattice.cells.fill(Some(0));
+    let ricker = Ricker::new(0.01, fp);
+    let vp_r = vr * (2.0 * (1.0 - 0.25) / (1.0 - 2.0 * 0.25f64)).sqrt();
+    let spec = ModelSpec {
+        lattice,
+        materials: vec![Material {
+            name: "layer".into(),
+            model: AnyModel::LinearElastic(LinearElastic {
+                young_modulus: 2.0 * g * (1.0 + nu),
+                poisson_ratio: nu,
+            }),
+            density: rho,
+            k0: nu / (1.0 - nu),
+            saturated: None,
+        }],
+        left: SideCondition::Periodic,
+        right: SideCondition::Periodic,
+        base: SideCondition::Wall(WallKind::Fixed),
+        base_motion: Some((Motion::Ricker(ricker), Component::Horizontal)),
+        initial_stress: InitialStress::Zero,
+        drained_walls: DrainedWalls::default(),
+        seismic: SeismicBoundaries {
+            compliant_base: Some(HalfSpace {
+                density: rho_r,
+                s_wave_speed: vr,
+                p_wave_speed: vp_r,
+            }),
+            ..Default::default()
+        },
+        settings: Settings {
+            smoothing_length: 1.2 * dx,
+            spacing: dx,
+            gravity: 0.0,
+            cfl: 0.1,
+            fixed_time_step: None,
+            diffusion_number: 0.1,
+            water: None,
+        },
+    };
+    let mut sim = Simulation::build(spec)?;
+    let interval = 0.005;
+    let height = rows as f64 * dx;
+    let mut rec = SurfaceRecorder {
+        point: Vec2::new(2.0 * dx, height),
+        interval,
+        next: 0.0,
+        samples: Vec::new(),
+    };
+    let stages = [Stage {
+        name: "site response".into(),
+        kind: StageKind::Dynamic { damping: 0.0 },
+        duration,
+        stabilisation: StabilisationParams {
+            artificial_stress: 0.0,
+            ..StabilisationParams::default()
+        },
+    }];
+    sim.run(&stages, &mut rec)?;
+    let outcrop: Vec<f64> = (0..rec.samples.len())
+        .map(|k| 2.0 * ricker.velocity(k as f64 * interval))
+        .collect();
+    let top = dft_amplitude(&rec.samples, interval, freqs);
+    let bottom = dft_amplitude(&outcrop, interval, freqs);
+    let alpha_z = rho * vs / (rho_r * vr);
+    Ok(TransferFunction {
+        freqs: freqs.to_vec(),
+        measured: top.iter().zip(&bottom).map(|(a, b)| a / b).collect(),
+        analytic: freqs
+            .iter()
+            .map(|&f| layer_transfer(f, height, vs, alpha_z))
+            .collect(),
+    })
 }

@@ -6,6 +6,8 @@
 //! ([`crate::neighbours::PeriodicX`]). A new boundary is one new file implementing
 //! [`BoundaryCondition`].
 
+pub mod compliant_base;
+pub mod free_field;
 pub mod walls;
 
 use crate::material::Material;
@@ -42,6 +44,8 @@ pub struct BoundaryContext<'a> {
     pub support: f64,
     /// Pore water, if any.
     pub water: Option<crate::material::Water>,
+    /// Current response of the free-field columns (left, right), when the model has them.
+    pub free_field: &'a [free_field::FreeFieldProfile],
 }
 
 /// A boundary condition acting through its own boundary particles.
@@ -53,8 +57,10 @@ pub trait BoundaryCondition: Send + Sync + std::fmt::Debug {
     fn particles(&self) -> Range<usize>;
 
     /// Called when a stage starts, with that stage's kind (a wall picks up its prescribed
-    /// motion in a dynamic stage).
-    fn begin_stage(&mut self, kind: &StageKind);
+    /// motion in a dynamic stage; a seismic boundary records the static state it adds its
+    /// dynamic part to, theory.md eqs. 61 and 64). `particles` and `ctx` are those of the last
+    /// evaluation of the previous stage.
+    fn begin_stage(&mut self, kind: &StageKind, particles: &Particles, ctx: &BoundaryContext<'_>);
 
     /// Assigns the state of the boundary particles from the real particles. At the integer
     /// time level the correction matrices of the real particles are already in `correction`,

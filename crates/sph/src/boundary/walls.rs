@@ -108,6 +108,26 @@ impl Wall {
         self.side
     }
 
+    /// Coordinate of the wall line (x for lateral walls, y for the base), m.
+    pub fn line(&self) -> f64 {
+        self.line
+    }
+
+    /// The nearest real particle to `point` within the kernel support, if any.
+    pub(crate) fn nearest_real(
+        particles: &Particles,
+        ctx: &BoundaryContext<'_>,
+        point: Vec2,
+    ) -> Option<usize> {
+        let mut best: Option<(f64, usize)> = None;
+        ctx.grid.for_each_within(point, ctx.support, |j, _, r| {
+            if j < particles.n_real && best.is_none_or(|(rb, jb)| r < rb || (r == rb && j < jb)) {
+                best = Some((r, j));
+            }
+        });
+        best.map(|(_, j)| j)
+    }
+
     fn wall_velocity(&self, stage_time: f64) -> Vec2 {
         match &self.motion {
             None => Vec2::ZERO,
@@ -116,7 +136,7 @@ impl Wall {
         }
     }
 
-    fn mirror_point(&self, p: Vec2) -> Vec2 {
+    pub(crate) fn mirror_point(&self, p: Vec2) -> Vec2 {
         match self.side {
             Side::Left | Side::Right => Vec2::new(2.0 * self.line - p.x, p.y),
             Side::Base => {
@@ -152,20 +172,13 @@ impl Wall {
         }
     }
 
-    fn find_mirror(
+    pub(crate) fn find_mirror(
         &self,
         particles: &Particles,
         ctx: &BoundaryContext<'_>,
         b: usize,
     ) -> Option<usize> {
-        let target = self.mirror_point(particles.position[b]);
-        let mut best: Option<(f64, usize)> = None;
-        ctx.grid.for_each_within(target, ctx.support, |j, _, r| {
-            if j < particles.n_real && best.is_none_or(|(rb, jb)| r < rb || (r == rb && j < jb)) {
-                best = Some((r, j));
-            }
-        });
-        best.map(|(_, j)| j)
+        Self::nearest_real(particles, ctx, self.mirror_point(particles.position[b]))
     }
 
     fn boundary_velocity(&self, v_a: Vec2, v_w: Vec2) -> Vec2 {
@@ -200,7 +213,12 @@ impl BoundaryCondition for Wall {
         self.range.clone()
     }
 
-    fn begin_stage(&mut self, kind: &StageKind) {
+    fn begin_stage(
+        &mut self,
+        kind: &StageKind,
+        _particles: &Particles,
+        _ctx: &BoundaryContext<'_>,
+    ) {
         self.motion = match kind {
             StageKind::Dynamic { .. } => self.prescribed.clone(),
             StageKind::Geostatic { .. } => None,

@@ -46,6 +46,7 @@ pub fn column(
         base_motion,
         initial_stress: InitialStress::Zero,
         drained_walls: Default::default(),
+        seismic: Default::default(),
         settings: Settings {
             smoothing_length: 1.2 * dx,
             spacing: dx,

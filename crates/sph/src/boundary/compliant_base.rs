@@ -1,0 +1,187 @@
+//! Compliant base (theory.md 6.4, seed eqs. 24–25): during dynamic stages the base dummies carry
+//! the static stress of the end of the static stage plus the stress of an elastic half-space
+//! excited by the incident wave,
+//!
+//! `σ_xy = ρ_r C_s (v_b,x − 2 v_in,x)`, `σ_yy = ρ_r C_p (v_b,y − 2 v_in,y)` (tension positive),
+//!
+//! so twice the incident velocity drives the soil and the dashpots ρ_r C_s, ρ_r C_p absorb the
+//! downgoing waves (Joyner & Chen 1975; the seed's shear dashpot typo ρ C_p fixed, decision 26).
+//! The horizontal and out-of-plane normal stresses follow the changes of the soil above them
+//! (`σ_r − σ_r,s`). `v_b` is the velocity of the real particle of the bottom row above each
+//! dummy; the dummies move with it. During static stages the base behaves as the wall it wraps.
+//!
+//! The particle above each dummy is found once, at the switch into the dynamic stage, so that
+//! the static reference `σ_r,s` and the current `σ_r` always belong to the same particle.
+
+use super::walls::Wall;
+use super::{Assignment, BoundaryCondition, BoundaryContext};
+use crate::particles::{Hydraulic, Particles};
+use crate::stage::StageKind;
+use geosph_core::vec2::Mat2;
+use geosph_core::{Sym3, Vec2};
+use geosph_motion::{Component, Motion, VelocityHistory};
+use std::ops::Range;
+
+/// Elastic half-space under the model (the bedrock), SI units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HalfSpace {
+    /// Density ρ_r, kg/m³.
+    pub density: f64,
+    /// Shear-wave speed C_s, m/s.
+    pub s_wave_speed: f64,
+    /// Compressional-wave speed C_p, m/s.
+    pub p_wave_speed: f64,
+}
+
+/// The compliant base.
+#[derive(Debug, Clone)]
+pub struct CompliantBase {
+    wall: Wall,
+    half_space: HalfSpace,
+    incident: Option<(Motion, Component)>,
+    spacing: f64,
+    active: bool,
+    /// Real particle above each dummy (bottom row), fixed at the switch.
+    above: Vec<Option<u32>>,
+    /// Total stress of each dummy at the switch (σ_b,s).
+    static_stress: Vec<Sym3>,
+    /// Total stress of the particle above at the switch (σ_r,s).
+    static_above: Vec<Sym3>,
+}
+
+impl CompliantBase {
+    /// A compliant base over the dummies of `wall` (used as is during static stages), on the
+    /// half-space `half_space`, driven by the incident velocity `incident`.
+    /// `spacing` is the particle spacing Δx.
+    pub fn new(
+        wall: Wall,
+        half_space: HalfSpace,
+        incident: Option<(Motion, Component)>,
+        spacing: f64,
+    ) -> Self {
+        let n = wall.particles().len();
+        CompliantBase {
+            wall,
+            half_space,
+            incident,
+            spacing,
+            active: false,
+            above: vec![None; n],
+            static_stress: vec![Sym3::ZERO; n],
+            static_above: vec![Sym3::ZERO; n],
+        }
+    }
+
+    fn incident_velocity(&self, t: f64) -> Vec2 {
+        match &self.incident {
+            None => Vec2::ZERO,
+            Some((m, Component::Horizontal)) => Vec2::new(m.velocity(t), 0.0),
+            Some((m, Component::Vertical)) => Vec2::new(0.0, m.velocity(t)),
+        }
+    }
+}
+
+/// Total stress σ' − p_w I of particle `i`.
+#[inline]
+pub(crate) fn total_stress(p: &Particles, i: usize) -> Sym3 {
+    p.stress[i] - Sym3::iso(p.pore_pressure[i])
+}
+
+impl BoundaryCondition for CompliantBase {
+    fn describe(&self) -> String {
+        format!(
+            "compliant base (half-space rho {} kg/m³, Cs {} m/s, Cp {} m/s; static: {})",
+            self.half_space.density,
+            self.half_space.s_wave_speed,
+            self.half_space.p_wave_speed,
+            self.wall.describe()
+        )
+    }
+
+    fn particles(&self) -> Range<usize> {
+        self.wall.particles()
+    }
+
+    fn begin_stage(&mut self, kind: &StageKind, particles: &Particles, ctx: &BoundaryContext<'_>) {
+        self.wall.begin_stage(kind, particles, ctx);
+        let dynamic = matches!(kind, StageKind::Dynamic { .. });
+        if dynamic && !self.active {
+            // The switch: record the static stresses the dynamic part is added to.
+            let line = self.wall.line();
+            let dx_half = 0.5 * self.spacing;
+            for (k, b) in self.wall.particles().enumerate() {
+                let x = particles.position[b].x;
+                let a = Wall::nearest_real(particles, ctx, Vec2::new(x, line + dx_half));
+                self.above[k] = a.map(|a| a as u32);
+                self.static_stress[k] = total_stress(particles, b);
+                self.static_above[k] = a.map_or(Sym3::ZERO, |a| total_stress(particles, a));
+            }
+        }
+        self.active = dynamic;
+    }
+
+    fn assign(
+        &mut self,
+        particles: &mut Particles,
+        correction: &mut [Mat2],
+        ctx: &BoundaryContext<'_>,
+        what: Assignment,
+    ) {
+        if !self.active {
+            self.wall.assign(particles, correction, ctx, what);
+            return;
+        }
+        let hs = self.half_space;
+        let (zr, zs) = (hs.density * hs.p_wave_speed, hs.density * hs.s_wave_speed);
+        for (k, b) in self.wall.particles().enumerate() {
+            let Some(a) = self.above[k].map(|a| a as usize) else {
+                continue;
+            };
+            match what {
+                Assignment::Integer { stage_time } => {
+                    let v_in = self.incident_velocity(stage_time);
+                    let vb = particles.velocity[a];
+                    let now = total_stress(particles, a);
+                    let before = self.static_above[k];
+                    let dynamic = Sym3::new(
+                        now.xx - before.xx,
+                        zr * (vb.y - 2.0 * v_in.y),
+                        now.zz - before.zz,
+                        zs * (vb.x - 2.0 * v_in.x),
+                    );
+                    let total = self.static_stress[k] + dynamic;
+                    // The pore pressure of the dummy keeps the ghost role of an impermeable
+                    // base (theory.md 6.4); the prescribed quantity is the total stress.
+                    let p_b = particles.pore_pressure[b];
+                    particles.stress[b] = total + Sym3::iso(p_b);
+                    particles.velocity[b] = vb;
+                    particles.density[b] = particles.density[a];
+                    // Mirror image of the particle above, as for the static wall.
+                    let mut l = correction[a];
+                    l.m[0][1] = -l.m[0][1];
+                    l.m[1][0] = -l.m[1][0];
+                    correction[b] = l;
+                    if particles.hydraulic[a] == Hydraulic::Saturated {
+                        particles.hydraulic[b] = Hydraulic::Impermeable;
+                    }
+                }
+                Assignment::Half { .. } => {
+                    particles.velocity_half[b] = particles.velocity_half[a];
+                }
+            }
+        }
+    }
+
+    fn advance(&mut self, particles: &mut Particles, stage_time_mid: f64, dt: f64) {
+        if !self.active {
+            self.wall.advance(particles, stage_time_mid, dt);
+            return;
+        }
+        // The base moves with the soil above it.
+        for b in self.wall.particles() {
+            let v = particles.velocity_half[b];
+            particles.position[b] += v * dt;
+            particles.displacement[b] += v * dt;
+        }
+    }
+}

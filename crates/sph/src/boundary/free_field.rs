@@ -1,0 +1,311 @@
+//! Free-field lateral boundaries (theory.md 6.3, seed eqs. 22–23).
+//!
+//! Two 1D soil columns ([`FreeFieldColumn`]), built from the layering at the left and right
+//! edges of the model, run alongside the main model with the same time step, the same
+//! constitutive models and a compliant base. Their row-averaged response
+//! ([`FreeFieldProfile`]: dynamic stress increment, velocity, pore pressure) is imposed on the
+//! main model's lateral dummies by [`FreeFieldSide`]:
+//!
+//! `σ_b = σ_b,s + σ_fd ∓ [ρ C_p (v_b,x − v_f,x) on xx; ρ C_s (v_b,y − v_f,y) on xy]`
+//!
+//! (minus on the right side, plus on the left, in global components; theory.md 6.3 table).
+//! Where the model moves like the free field the sides carry exactly the free-field stress;
+//! waves scattered by the model give a velocity difference that the dashpots absorb
+//! (Lysmer & Kuhlemeyer 1969). During static stages the sides behave as the walls they wrap.
+
+use super::compliant_base::total_stress;
+use super::walls::{Side, Wall};
+use super::{Assignment, BoundaryCondition, BoundaryContext};
+use crate::particles::{Hydraulic, Particles};
+use crate::simulation::Simulation;
+use crate::stage::StageKind;
+use geosph_core::vec2::Mat2;
+use geosph_core::{Sym3, Vec2};
+use std::ops::Range;
+
+/// Row-averaged response of a free-field column at the current time level.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct FreeFieldProfile {
+    /// Which side of the main model the column serves.
+    pub side: Option<Side>,
+    /// Mean elevation of each row, m (increasing).
+    pub y: Vec<f64>,
+    /// Dynamic total-stress increment σ_f − σ_f,s of each row (tension positive), Pa.
+    pub stress_increment: Vec<Sym3>,
+    /// Integer-time velocity of each row, m/s.
+    pub velocity: Vec<Vec2>,
+    /// Half-step velocity of each row, m/s.
+    pub velocity_half: Vec<Vec2>,
+    /// Pore pressure of each row, Pa.
+    pub pore_pressure: Vec<f64>,
+}
+
+impl FreeFieldProfile {
+    /// Interpolation weights (row, next row, fraction) at elevation `y` (clamped at the ends).
+    fn locate(&self, y: f64) -> (usize, usize, f64) {
+        let n = self.y.len();
+        if n == 0 {
+            return (0, 0, 0.0);
+        }
+        if y <= self.y[0] {
+            return (0, 0, 0.0);
+        }
+        if y >= self.y[n - 1] {
+            return (n - 1, n - 1, 0.0);
+        }
+        let k = self
+            .y
+            .partition_point(|&v| v <= y)
+            .saturating_sub(1)
+            .min(n - 2);
+        let f = (y - self.y[k]) / (self.y[k + 1] - self.y[k]);
+        (k, k + 1, f.clamp(0.0, 1.0))
+    }
+
+    /// Stress increment, integer velocity and pore pressure at elevation `y` (linear between
+    /// rows, theory.md 6.3).
+    pub fn at(&self, y: f64) -> (Sym3, Vec2, f64) {
+        if self.y.is_empty() {
+            return (Sym3::ZERO, Vec2::ZERO, 0.0);
+        }
+        let (a, b, f) = self.locate(y);
+        (
+            self.stress_increment[a] * (1.0 - f) + self.stress_increment[b] * f,
+            self.velocity[a] * (1.0 - f) + self.velocity[b] * f,
+            self.pore_pressure[a] * (1.0 - f) + self.pore_pressure[b] * f,
+        )
+    }
+
+    /// Half-step velocity at elevation `y`.
+    pub fn velocity_half_at(&self, y: f64) -> Vec2 {
+        if self.y.is_empty() {
+            return Vec2::ZERO;
+        }
+        let (a, b, f) = self.locate(y);
+        self.velocity_half[a] * (1.0 - f) + self.velocity_half[b] * f
+    }
+}
+
+/// A free-field soil column: a narrow periodic model of the layering at one edge of the main
+/// model, run in lockstep with it.
+#[derive(Debug)]
+pub struct FreeFieldColumn {
+    /// Side of the main model it serves.
+    pub side: Side,
+    /// The column model (periodic sides, compliant base in dynamic stages).
+    pub sim: Box<Simulation>,
+    /// Particles per row.
+    pub width: usize,
+    /// Number of rows.
+    pub rows: usize,
+    /// Row-averaged total stress at the switch into the dynamic stage.
+    static_stress: Vec<Sym3>,
+    /// The current profile.
+    pub profile: FreeFieldProfile,
+}
+
+impl FreeFieldColumn {
+    /// A column around `sim`, whose real particles were created row by row, `width` per row.
+    pub fn new(side: Side, sim: Simulation, width: usize) -> Self {
+        let rows = sim.particles.n_real / width;
+        FreeFieldColumn {
+            side,
+            sim: Box::new(sim),
+            width,
+            rows,
+            static_stress: vec![Sym3::ZERO; rows],
+            profile: FreeFieldProfile {
+                side: Some(side),
+                ..FreeFieldProfile::default()
+            },
+        }
+    }
+
+    fn row_means(&self) -> (Vec<f64>, Vec<Sym3>, Vec<Vec2>, Vec<Vec2>, Vec<f64>) {
+        let p = &self.sim.particles;
+        let inv = 1.0 / self.width as f64;
+        let mut y = vec![0.0; self.rows];
+        let mut s = vec![Sym3::ZERO; self.rows];
+        let mut v = vec![Vec2::ZERO; self.rows];
+        let mut vh = vec![Vec2::ZERO; self.rows];
+        let mut pw = vec![0.0; self.rows];
+        for i in 0..p.n_real {
+            let r = (p.id[i] as usize / self.width).min(self.rows - 1);
+            y[r] += p.position[i].y * inv;
+            s[r] += total_stress(p, i) * inv;
+            v[r] += p.velocity[i] * inv;
+            vh[r] += p.velocity_half[i] * inv;
+            pw[r] += p.pore_pressure[i] * inv;
+        }
+        (y, s, v, vh, pw)
+    }
+
+    /// Records the static row stresses (at the switch into a dynamic stage).
+    pub fn record_static(&mut self) {
+        self.static_stress = self.row_means().1;
+    }
+
+    /// Refreshes the profile from the column's current state (after its evaluation at `t^n`).
+    pub fn update_profile(&mut self) {
+        let (y, s, v, vh, pw) = self.row_means();
+        self.profile.y = y;
+        self.profile.stress_increment = s
+            .iter()
+            .zip(&self.static_stress)
+            .map(|(a, b)| *a - *b)
+            .collect();
+        self.profile.velocity = v;
+        self.profile.velocity_half = vh;
+        self.profile.pore_pressure = pw;
+    }
+
+    /// Refreshes only the half-step velocities (after the column's kick).
+    pub fn update_half_velocity(&mut self) {
+        let (_, _, _, vh, _) = self.row_means();
+        self.profile.velocity_half = vh;
+    }
+}
+
+/// A lateral side that is a wall in static stages and a free-field boundary in dynamic ones.
+#[derive(Debug, Clone)]
+pub struct FreeFieldSide {
+    wall: Wall,
+    spacing: f64,
+    active: bool,
+    /// Outermost real particle at the elevation of each dummy, fixed at the switch.
+    edge: Vec<Option<u32>>,
+    /// Total stress of each dummy at the switch (σ_b,s).
+    static_stress: Vec<Sym3>,
+    /// ρ C_p and ρ C_s of the material at each dummy's elevation, frozen at the switch.
+    impedance: Vec<(f64, f64)>,
+}
+
+impl FreeFieldSide {
+    /// A free-field side over the dummies of the lateral `wall` (used during static stages).
+    pub fn new(wall: Wall, spacing: f64) -> Self {
+        let n = wall.particles().len();
+        FreeFieldSide {
+            wall,
+            spacing,
+            active: false,
+            edge: vec![None; n],
+            static_stress: vec![Sym3::ZERO; n],
+            impedance: vec![(0.0, 0.0); n],
+        }
+    }
+
+    fn sign(&self) -> f64 {
+        // Outward normal +x on the right side, −x on the left (theory.md 6.3 table).
+        if self.wall.side() == Side::Right {
+            -1.0
+        } else {
+            1.0
+        }
+    }
+}
+
+impl BoundaryCondition for FreeFieldSide {
+    fn describe(&self) -> String {
+        format!("free-field side (static: {})", self.wall.describe())
+    }
+
+    fn particles(&self) -> Range<usize> {
+        self.wall.particles()
+    }
+
+    fn begin_stage(&mut self, kind: &StageKind, particles: &Particles, ctx: &BoundaryContext<'_>) {
+        self.wall.begin_stage(kind, particles, ctx);
+        let dynamic = matches!(kind, StageKind::Dynamic { .. });
+        if dynamic && !self.active {
+            let line = self.wall.line();
+            let inward = if self.wall.side() == Side::Right {
+                -1.0
+            } else {
+                1.0
+            };
+            for (k, b) in self.wall.particles().enumerate() {
+                let y = particles.position[b].y;
+                let point = Vec2::new(line + inward * 0.5 * self.spacing, y);
+                let a = Wall::nearest_real(particles, ctx, point);
+                self.edge[k] = a.map(|a| a as u32);
+                self.static_stress[k] = total_stress(particles, b);
+                self.impedance[k] = a.map_or((0.0, 0.0), |a| {
+                    let mat = &ctx.materials[particles.material[a] as usize];
+                    let rho = particles.density[a];
+                    let m = mat.moduli(&particles.stress[a], &particles.model_state[a]);
+                    let mut cp2 = m.constrained() / rho;
+                    if let (Some(w), Hydraulic::Saturated) = (ctx.water, particles.hydraulic[a]) {
+                        cp2 += w.bulk_modulus / particles.porosity[a].max(1e-6) / rho;
+                    }
+                    (rho * cp2.sqrt(), rho * (m.shear / rho).sqrt())
+                });
+            }
+        }
+        self.active = dynamic;
+    }
+
+    fn assign(
+        &mut self,
+        particles: &mut Particles,
+        correction: &mut [Mat2],
+        ctx: &BoundaryContext<'_>,
+        what: Assignment,
+    ) {
+        if !self.active {
+            self.wall.assign(particles, correction, ctx, what);
+            return;
+        }
+        let side = self.wall.side();
+        let Some(profile) = ctx.free_field.iter().find(|p| p.side == Some(side)) else {
+            return;
+        };
+        let sign = self.sign();
+        for (k, b) in self.wall.particles().enumerate() {
+            let Some(a) = self.edge[k].map(|a| a as usize) else {
+                continue;
+            };
+            let y = particles.position[b].y;
+            match what {
+                Assignment::Integer { .. } => {
+                    let (sfd, vf, pf) = profile.at(y);
+                    let vb = particles.velocity[a];
+                    let (zp, zs) = self.impedance[k];
+                    let mut total = self.static_stress[k] + sfd;
+                    total.xx += sign * zp * (vb.x - vf.x);
+                    total.xy += sign * zs * (vb.y - vf.y);
+                    particles.stress[b] = total + Sym3::iso(pf);
+                    particles.pore_pressure[b] = pf;
+                    particles.velocity[b] = vf;
+                    particles.density[b] = particles.density[a];
+                    let mut l = correction[a];
+                    l.m[0][1] = -l.m[0][1];
+                    l.m[1][0] = -l.m[1][0];
+                    correction[b] = l;
+                    // The sides take the pore pressure of the free field: water flows through
+                    // them as it does in the free field (theory.md 2.9).
+                    particles.hydraulic[b] = if particles.hydraulic[a] == Hydraulic::Saturated {
+                        Hydraulic::Drained
+                    } else {
+                        Hydraulic::Dry
+                    };
+                }
+                Assignment::Half { .. } => {
+                    particles.velocity_half[b] = profile.velocity_half_at(y);
+                }
+            }
+        }
+    }
+
+    fn advance(&mut self, particles: &mut Particles, stage_time_mid: f64, dt: f64) {
+        if !self.active {
+            self.wall.advance(particles, stage_time_mid, dt);
+            return;
+        }
+        // The side moves with the free field.
+        for b in self.wall.particles() {
+            let v = particles.velocity_half[b];
+            particles.position[b] += v * dt;
+            particles.displacement[b] += v * dt;
+        }
+    }
+}

@@ -1,0 +1,374 @@
+//! Seismic boundaries (issue 5): absorption of the compliant base (V2), the 1D transfer
+//! function on an elastic half-space (V1), and free-field transparency (V7).
+
+mod common;
+
+use geosph_core::Vec2;
+use geosph_materials::{AnyModel, LinearElastic};
+use geosph_motion::{Component, Motion, Ricker};
+use geosph_sph::boundary::walls::WallKind;
+use geosph_sph::lattice::Lattice;
+use geosph_sph::material::Material;
+use geosph_sph::observer::{Observer, ObserverError, StepView};
+use geosph_sph::stabilisation::StabilisationParams;
+use geosph_sph::stage::{Stage, StageKind};
+use geosph_sph::{
+    HalfSpace, InitialStress, ModelSpec, SeismicBoundaries, Settings, SideCondition, Simulation,
+};
+
+/// Elastic material with shear-wave speed `vs`, Poisson's ratio `nu` and density `rho`.
+fn elastic(vs: f64, nu: f64, rho: f64) -> Material {
+    let g = rho * vs * vs;
+    Material {
+        name: "soil".into(),
+        model: AnyModel::LinearElastic(LinearElastic {
+            young_modulus: 2.0 * g * (1.0 + nu),
+            poisson_ratio: nu,
+        }),
+        density: rho,
+        k0: nu / (1.0 - nu),
+        saturated: None,
+    }
+}
+
+fn p_speed(vs: f64, nu: f64) -> f64 {
+    vs * (2.0 * (1.0 - nu) / (1.0 - 2.0 * nu)).sqrt()
+}
+
+/// A periodic column `rows` × 4 at spacing `dx`, no gravity, on a compliant base (or a rigid
+/// moving base when `half_space` is None).
+fn column(
+    rows: usize,
+    dx: f64,
+    mat: Material,
+    half_space: Option<HalfSpace>,
+    motion: Motion,
+    component: Component,
+) -> ModelSpec {
+    let mut lattice = Lattice::new(Vec2::ZERO, dx, 4, rows);
+    lattice.cells.fill(Some(0));
+    ModelSpec {
+        lattice,
+        materials: vec![mat],
+        left: SideCondition::Periodic,
+        right: SideCondition::Periodic,
+        base: SideCondition::Wall(WallKind::Fixed),
+        base_motion: Some((motion, component)),
+        initial_stress: InitialStress::Zero,
+        drained_walls: Default::default(),
+        seismic: SeismicBoundaries {
+            compliant_base: half_space,
+            ..Default::default()
+        },
+        settings: Settings {
+            smoothing_length: 1.2 * dx,
+            spacing: dx,
+            gravity: 0.0,
+            cfl: 0.1,
+            fixed_time_step: None,
+            diffusion_number: 0.1,
+            water: None,
+        },
+    }
+}
+
+/// Kinetic plus elastic energy of the real particles over time.
+struct Energy(Vec<(f64, f64)>);
+
+impl Observer for Energy {
+    fn observe(&mut self, v: &StepView<'_>) -> Result<(), ObserverError> {
+        let p = &v.sim.particles;
+        let mut e = 0.0;
+        for i in 0..p.n_real {
+            let (s, d) = (p.stress[i], p.strain[i]);
+            e += 0.5 * p.mass[i] * p.velocity[i].norm2();
+            e += 0.5 * p.volume[i] * (s.xx * d.xx + s.yy * d.yy + 2.0 * s.xy * d.xy);
+        }
+        self.0.push((v.stage_time, e));
+        Ok(())
+    }
+}
+
+fn residual_energy(
+    half_space: Option<HalfSpace>,
+    component: Component,
+    t_end: f64,
+    after: f64,
+) -> (f64, f64) {
+    let (vs, nu, rho) = (100.0, 0.3, 1800.0);
+    let fp = 5.0;
+    let amp = if half_space.is_some() { 0.01 } else { 0.02 };
+    let spec = column(
+        80,
+        0.25,
+        elastic(vs, nu, rho),
+        half_space,
+        Motion::Ricker(Ricker::new(amp, fp)),
+        component,
+    );
+    let mut sim = Simulation::build(spec).unwrap();
+    let mut energy = Energy(Vec::new());
+    let stages = [Stage {
+        name: "pulse".into(),
+        kind: StageKind::Dynamic { damping: 0.0 },
+        duration: t_end,
+        stabilisation: StabilisationParams {
+            artificial_stress: 0.0,
+            ..Default::default()
+        },
+    }];
+    sim.run(&stages, &mut energy).unwrap();
+    let peak = energy.0.iter().map(|e| e.1).fold(0.0, f64::max);
+    let late = energy
+        .0
+        .iter()
+        .filter(|e| e.0 >= after)
+        .map(|e| e.1)
+        .fold(0.0, f64::max);
+    (late / peak, peak)
+}
+
+#[test]
+fn compliant_base_absorbs_s_and_p_pulses() {
+    // V2: half-space equal to the column (Vs = 100 m/s, nu = 0.3, Vp = 187 m/s, rho = 1800),
+    // H = 20 m, dx = 0.25 m, Ricker 5 Hz (wavelength 20 m = 80 dx). The pulse has left through
+    // the base by t0 + 2H/V + 2/f_p: 1.1 s (S), 0.91 s (P).
+    let (vs, nu, rho) = (100.0, 0.3, 1800.0);
+    let hs = HalfSpace {
+        density: rho,
+        s_wave_speed: vs,
+        p_wave_speed: p_speed(vs, nu),
+    };
+    let (s_left, s_peak) = residual_energy(Some(hs), Component::Horizontal, 1.5, 1.15);
+    let (p_left, p_peak) = residual_energy(Some(hs), Component::Vertical, 1.3, 0.95);
+    let (rigid_left, _) = residual_energy(None, Component::Horizontal, 1.5, 1.15);
+    println!(
+        "energy left after the pulse: S {:.3} % (peak {s_peak:.3e} J/m), P {:.3} % (peak {p_peak:.3e} J/m); rigid base: {:.1} %",
+        100.0 * s_left,
+        100.0 * p_left,
+        100.0 * rigid_left
+    );
+    assert!(s_left < 0.01 && p_left < 0.01);
+    assert!(rigid_left > 0.5, "a rigid base must trap the pulse");
+}
+
+/// Frequency and value of the largest local maximum of `y` within [lo, hi], refined by a
+/// parabola through the three samples around it.
+fn peak(f: &[f64], y: &[f64], lo: f64, hi: f64) -> (f64, f64) {
+    let mut best = 0;
+    for k in 1..f.len() - 1 {
+        if f[k] >= lo && f[k] <= hi && (best == 0 || y[k] > y[best]) {
+            best = k;
+        }
+    }
+    let (ym, y0, yp) = (y[best - 1], y[best], y[best + 1]);
+    let d = 0.5 * (ym - yp) / (ym - 2.0 * y0 + yp);
+    let df = f[best + 1] - f[best];
+    (f[best] + d * df, y0 - 0.25 * (ym - yp) * d)
+}
+
+#[test]
+fn transfer_function_on_an_elastic_half_space() {
+    // V1: H = 20 m, Vs = 100 m/s (rho 1800) on Vr = 400 m/s (rho 2200): alpha_z = 0.205,
+    // f1 = 1.25 Hz, f2 = 3.75 Hz, |H(f_n)| = 1/alpha_z = 4.89. dx = 0.25 m, Ricker 8 Hz, 10 s.
+    let freqs: Vec<f64> = (0..=1200).map(|k| 0.2 + k as f64 * 0.005).collect();
+    let tf = geosph_sph::verification::site_response(
+        80, 0.25, 100.0, 1800.0, 400.0, 2200.0, 8.0, 10.0, &freqs,
+    )
+    .unwrap();
+    let (f1, h1) = peak(&tf.freqs, &tf.measured, 0.8, 2.0);
+    let (f2, h2) = peak(&tf.freqs, &tf.measured, 3.0, 4.5);
+    let amp = 1.0 / (1800.0 * 100.0 / (2200.0 * 400.0));
+    println!(
+        "f1 = {f1:.4} Hz (1.25), |H| = {h1:.3}; f2 = {f2:.4} Hz (3.75), |H| = {h2:.3} (analytic {amp:.3})"
+    );
+    assert!((f1 / 1.25 - 1.0).abs() < 0.02 && (f2 / 3.75 - 1.0).abs() < 0.02);
+    assert!((h1 / amp - 1.0).abs() < 0.10 && (h2 / amp - 1.0).abs() < 0.10);
+}
+
+/// A layered level strip or slope: foundation (Vs 213 m/s) under a soft layer (Vs 90 m/s),
+/// width `width` m at `dx`, with free-field sides (or free-slip walls when `free_field` is
+/// false) and a compliant base on the foundation's half-space.
+fn layered(width: f64, dx: f64, slope: bool, free_field: bool, motion: Motion) -> ModelSpec {
+    let nx = (width / dx).round() as usize;
+    let ny = (20.0 / dx).round() as usize;
+    let mut lattice = Lattice::new(Vec2::ZERO, dx, nx, ny);
+    let soft = elastic(90.7, 0.35, 1800.0);
+    let stiff = elastic(213.2, 0.25, 2200.0);
+    for j in 0..ny {
+        for i in 0..nx {
+            let c = lattice.centre(i as isize, j as isize);
+            let inside = if slope {
+                // Crest at the left, a 2:1 face from x_c to x_c + 20 m, 10 m high.
+                let xc = 0.5 * width - 10.0;
+                let top = if c.x < xc {
+                    20.0
+                } else if c.x > xc + 20.0 {
+                    10.0
+                } else {
+                    20.0 - 0.5 * (c.x - xc)
+                };
+                c.y < top
+            } else {
+                true
+            };
+            if inside {
+                lattice.set(i, j, Some(if c.y < 10.0 { 1 } else { 0 }));
+            }
+        }
+    }
+    let vs: f64 = 213.2;
+    ModelSpec {
+        lattice,
+        materials: vec![soft, stiff],
+        left: SideCondition::Wall(WallKind::FreeSlip),
+        right: SideCondition::Wall(WallKind::FreeSlip),
+        base: SideCondition::Wall(WallKind::Fixed),
+        base_motion: Some((motion, Component::Horizontal)),
+        initial_stress: InitialStress::K0,
+        drained_walls: Default::default(),
+        seismic: SeismicBoundaries {
+            compliant_base: Some(HalfSpace {
+                density: 2200.0,
+                s_wave_speed: vs,
+                p_wave_speed: p_speed(vs, 0.25),
+            }),
+            free_field_left: free_field,
+            free_field_right: free_field,
+        },
+        settings: Settings {
+            smoothing_length: 1.2 * dx,
+            spacing: dx,
+            gravity: 9.81,
+            cfl: 0.1,
+            fixed_time_step: None,
+            diffusion_number: 0.1,
+            water: None,
+        },
+    }
+}
+
+/// Peak |v_x| at fixed points during the dynamic stage, and at the top of each free-field
+/// column.
+struct Peaks {
+    points: Vec<Vec2>,
+    peak: Vec<f64>,
+    free_field: Vec<f64>,
+    history: Vec<Vec<(f64, f64)>>,
+}
+
+impl Observer for Peaks {
+    fn observe(&mut self, v: &StepView<'_>) -> Result<(), ObserverError> {
+        if v.stage == 0 {
+            return Ok(());
+        }
+        for (k, p) in self.points.iter().enumerate() {
+            let s = v.sim.sample(*p).ok_or("point outside")?;
+            self.peak[k] = self.peak[k].max(s.velocity.x.abs());
+            self.history[k].push((v.stage_time, s.velocity.x));
+        }
+        self.free_field.resize(v.sim.free_field.len(), 0.0);
+        for (k, ff) in v.sim.free_field.iter().enumerate() {
+            let top = ff.profile.velocity.last().map_or(0.0, |u| u.x.abs());
+            self.free_field[k] = self.free_field[k].max(top);
+        }
+        Ok(())
+    }
+}
+
+fn stages(shake: f64) -> [Stage; 2] {
+    [
+        Stage {
+            name: "geostatic".into(),
+            kind: StageKind::Geostatic {
+                damping: 15.0,
+                equilibrium: None,
+            },
+            duration: 0.5,
+            stabilisation: StabilisationParams::default(),
+        },
+        Stage {
+            name: "shake".into(),
+            kind: StageKind::Dynamic { damping: 0.0 },
+            duration: shake,
+            stabilisation: StabilisationParams::default(),
+        },
+    ]
+}
+
+#[test]
+fn level_strip_with_free_field_sides_moves_like_the_free_field() {
+    // V7, first part: a 30 m wide level strip, 10 m soft layer over 10 m of foundation, dx =
+    // 0.5 m, compliant base, free-field sides; a 4 Hz Ricker incident pulse. Every surface point
+    // across the width must see the peak velocity of the free-field column's surface.
+    let spec = layered(
+        30.0,
+        0.5,
+        false,
+        true,
+        Motion::Ricker(Ricker::new(0.05, 4.0)),
+    );
+    let mut sim = Simulation::build(spec).unwrap();
+    let xs = [0.5, 5.0, 10.0, 15.0, 20.0, 25.0, 29.5];
+    let points: Vec<Vec2> = xs.iter().map(|&x| Vec2::new(x, 19.75)).collect();
+    let mut peaks = Peaks {
+        peak: vec![0.0; points.len()],
+        history: vec![Vec::new(); points.len()],
+        points,
+        free_field: Vec::new(),
+    };
+    sim.run(&stages(1.5), &mut peaks).unwrap();
+    let reference = peaks.free_field[0];
+    println!(
+        "free-field surface peak {reference:.5} m/s (right column {:.5})",
+        peaks.free_field[1]
+    );
+    let mut worst: f64 = 0.0;
+    for (x, p) in xs.iter().zip(&peaks.peak) {
+        let err = (p - reference).abs() / reference;
+        println!(
+            "  x = {x:5.1} m: peak {p:.5} m/s, difference {:.2} %",
+            100.0 * err
+        );
+        worst = worst.max(err);
+    }
+    assert!(worst < 0.02, "worst {worst}");
+}
+
+#[test]
+fn slope_with_free_field_sides_agrees_with_a_three_times_wider_model() {
+    // V7, second part: the seed's elastic slope (10 m soft layer with a 2:1 face over 10 m of
+    // foundation), 60 m wide, against the same slope in a 180 m wide model, both with
+    // free-field sides and a compliant base, dx = 1 m, a 2 Hz Ricker (wavelength 45 m in the
+    // soft layer). Points A (crest, 2 m behind its edge) and B (2 m beyond the toe).
+    let run = |width: f64| -> Vec<f64> {
+        let spec = layered(
+            width,
+            1.0,
+            true,
+            true,
+            Motion::Ricker(Ricker::new(0.05, 2.0)),
+        );
+        let mut sim = Simulation::build(spec).unwrap();
+        let xc = 0.5 * width - 10.0;
+        let points = vec![Vec2::new(xc - 2.0, 19.5), Vec2::new(xc + 22.0, 9.5)];
+        let mut peaks = Peaks {
+            peak: vec![0.0; 2],
+            history: vec![Vec::new(); 2],
+            points,
+            free_field: Vec::new(),
+        };
+        sim.run(&stages(2.5), &mut peaks).unwrap();
+        peaks.peak
+    };
+    let narrow = run(60.0);
+    let wide = run(180.0);
+    for (name, (a, b)) in ["A", "B"].iter().zip(narrow.iter().zip(&wide)) {
+        let err = (a - b).abs() / b;
+        println!(
+            "point {name}: peak |v_x| {a:.5} m/s (60 m) against {b:.5} m/s (180 m): {:.2} %",
+            100.0 * err
+        );
+        assert!(err < 0.05);
+    }
+}
