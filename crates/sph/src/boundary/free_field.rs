@@ -121,7 +121,8 @@ impl FreeFieldColumn {
         }
     }
 
-    fn row_means(&self) -> (Vec<f64>, Vec<Sym3>, Vec<Vec2>, Vec<Vec2>, Vec<f64>) {
+    /// Row averages of the column's state; `stress_increment` holds the total stress here.
+    fn row_means(&self) -> FreeFieldProfile {
         let p = &self.sim.particles;
         let inv = 1.0 / self.width as f64;
         let mut y = vec![0.0; self.rows];
@@ -137,32 +138,33 @@ impl FreeFieldColumn {
             vh[r] += p.velocity_half[i] * inv;
             pw[r] += p.pore_pressure[i] * inv;
         }
-        (y, s, v, vh, pw)
+        FreeFieldProfile {
+            side: Some(self.side),
+            y,
+            stress_increment: s,
+            velocity: v,
+            velocity_half: vh,
+            pore_pressure: pw,
+        }
     }
 
     /// Records the static row stresses (at the switch into a dynamic stage).
     pub fn record_static(&mut self) {
-        self.static_stress = self.row_means().1;
+        self.static_stress = self.row_means().stress_increment;
     }
 
     /// Refreshes the profile from the column's current state (after its evaluation at `t^n`).
     pub fn update_profile(&mut self) {
-        let (y, s, v, vh, pw) = self.row_means();
-        self.profile.y = y;
-        self.profile.stress_increment = s
-            .iter()
-            .zip(&self.static_stress)
-            .map(|(a, b)| *a - *b)
-            .collect();
-        self.profile.velocity = v;
-        self.profile.velocity_half = vh;
-        self.profile.pore_pressure = pw;
+        let mut means = self.row_means();
+        for (s, s0) in means.stress_increment.iter_mut().zip(&self.static_stress) {
+            *s -= *s0;
+        }
+        self.profile = means;
     }
 
     /// Refreshes only the half-step velocities (after the column's kick).
     pub fn update_half_velocity(&mut self) {
-        let (_, _, _, vh, _) = self.row_means();
-        self.profile.velocity_half = vh;
+        self.profile.velocity_half = self.row_means().velocity_half;
     }
 }
 
