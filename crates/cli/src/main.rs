@@ -3,6 +3,15 @@
 //! A thin command-line layer over `geosph-io` (case files, output) and `geosph-sph` (the
 //! solver). Exit codes: 0 success, 1 the run failed, 2 bad input.
 
+/// `println!` that never panics: a closed pipe (`geosph check CASE | head`) ends the output
+/// quietly instead of aborting the program.
+macro_rules! outln {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($t)*);
+    }};
+}
+
 mod progress;
 
 use anyhow::Context;
@@ -10,6 +19,7 @@ use clap::{Parser, Subcommand};
 use geosph_io::output::{ProbeWriter, SnapshotWriter, dynamic_flags};
 use geosph_io::summary::{Summary, stage_summary};
 use geosph_io::{InputError, Plan};
+use geosph_motion as motion;
 use geosph_sph::observer::Observers;
 use geosph_sph::stage::StageKind;
 use geosph_sph::{Simulation, SimulationError};
@@ -74,6 +84,45 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// Inspect a ground-motion record (PEER .AT2, or a one- or two-column text series).
+    Motion {
+        #[command(subcommand)]
+        action: MotionCommand,
+    },
+}
+
+#[derive(Subcommand)]
+enum MotionCommand {
+    /// Print dt, points, duration, PGA, PGV, PGD, Arias intensity and D5-95 of a record.
+    Info {
+        #[command(flatten)]
+        input: MotionInput,
+    },
+    /// Draw acceleration, velocity, displacement and the 5 %-damped response spectrum into a
+    /// PNG file.
+    Plot {
+        #[command(flatten)]
+        input: MotionInput,
+        /// Output PNG file.
+        #[arg(short, long)]
+        output: PathBuf,
+    },
+}
+
+/// A record file and how to read it.
+#[derive(clap::Args)]
+struct MotionInput {
+    /// Record file: a path, or a name looked for in the folders of GEOSPH_MOTION_PATH.
+    file: PathBuf,
+    /// Units of the values: g, m/s2 or cm/s2.
+    #[arg(long, default_value = "g")]
+    units: String,
+    /// Time step of a one-column text series, s (two columns give it; AT2 headers give it).
+    #[arg(long)]
+    dt: Option<f64>,
+    /// Integrate without the baseline correction (linear velocity trend).
+    #[arg(long)]
+    no_baseline: bool,
 }
 
 /// Errors sorted by exit code.
@@ -102,6 +151,10 @@ fn main() -> ExitCode {
         Command::Element { spec, output, plot } => {
             element(&spec, output.as_deref(), plot.as_deref())
         }
+        Command::Motion { action } => match action {
+            MotionCommand::Info { input } => motion_info(&input),
+            MotionCommand::Plot { input, output } => motion_plot(&input, &output),
+        },
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -204,6 +257,18 @@ fn run(
             threads
         );
         eprintln!("output: {}", dir.display());
+        if let Some((m, _)) = &plan.model.base_motion {
+            eprintln!(
+                "motion: {}",
+                geosph_io::motion_spec::describe_motion(
+                    m,
+                    plan.model.seismic.compliant_base.is_some()
+                )
+            );
+        }
+        for b in &sim.boundaries {
+            eprintln!("boundary: {}", b.describe());
+        }
     }
     let mut progress = progress::Progress::new(&plan.stages, quiet);
     let start = Instant::now();
@@ -310,15 +375,34 @@ fn check(case: &Path) -> Result<(), Failure> {
         .map_err(|e| Failure::Run(e.into()))?;
     let n_real = sim.particles.n_real;
     let n_total = sim.particles.len();
-    println!("case `{}` ({}): valid", plan.name, plan.source.display());
-    println!(
+    outln!("case `{}` ({}): valid", plan.name, plan.source.display());
+    outln!(
         "particles: {n_real} real + {} boundary (spacing {} m, h = {:.4} m)",
         n_total - n_real,
         plan.model.settings.spacing,
         plan.model.settings.smoothing_length
     );
     for (m, c) in sim.materials.iter().zip(sim.particles_per_material()) {
-        println!("  {:<20} {:>9} particles ({})", m.name, c, m.model.name());
+        outln!("  {:<20} {:>9} particles ({})", m.name, c, m.model.name());
+    }
+    if let Some((m, _)) = &plan.model.base_motion {
+        outln!(
+            "motion: {}",
+            geosph_io::motion_spec::describe_motion(m, plan.model.seismic.compliant_base.is_some())
+        );
+    }
+    for b in &sim.boundaries {
+        outln!("boundary: {}", b.describe());
+    }
+    if !sim.free_field.is_empty() {
+        outln!(
+            "free-field columns: {}",
+            sim.free_field
+                .iter()
+                .map(|f| format!("{:?} ({} particles)", f.side, f.sim.particles.n_real))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
     }
     let limits = sim.time_step_limits();
     let limit = if plan.model.settings.fixed_time_step.is_some() {
@@ -336,7 +420,7 @@ fn check(case: &Path) -> Result<(), Failure> {
     } else {
         format!("CFL limit, fastest wave {:.1} m/s", limits.fastest_wave)
     };
-    println!(
+    outln!(
         "time step: {dt:.4e} s ({limit}; CFL number {})",
         plan.model.settings.cfl
     );
@@ -358,14 +442,16 @@ fn check(case: &Path) -> Result<(), Failure> {
             ),
             StageKind::Dynamic { .. } => "dynamic".into(),
         };
-        println!(
+        outln!(
             "stage `{}`: {:.3} s, up to {:.0} steps ({what})",
-            s.name, s.duration, steps
+            s.name,
+            s.duration,
+            steps
         );
     }
     let pairs = sim.work.neighbours.pair_count();
     let bytes = sim.memory_bytes();
-    println!(
+    outln!(
         "memory: about {:.1} MiB for the solver ({} bytes per particle, {} neighbour pairs)",
         bytes as f64 / (1 << 20) as f64,
         bytes / n_total,
@@ -378,7 +464,7 @@ fn check(case: &Path) -> Result<(), Failure> {
         NS_PER_PARTICLE_STEP[0]
     };
     let seconds = steps_total * n_total as f64 * ns * 1e-9;
-    println!(
+    outln!(
         "estimated run time: {} on {} thread(s) (at most; geostatic stages may stop earlier)",
         progress::format_duration(seconds),
         threads
@@ -408,7 +494,7 @@ fn init(name: Option<&str>, force: bool) -> Result<(), Failure> {
     std::fs::write(&path, text)
         .with_context(|| format!("cannot write {}", path.display()))
         .map_err(Failure::Run)?;
-    println!(
+    outln!(
         "wrote {}; check it with `geosph check {}`",
         path.display(),
         path.display()
@@ -479,7 +565,7 @@ fn element(spec: &Path, output: Option<&Path>, plot: Option<&Path>) -> Result<()
                 (None, None) => "failed",
             },
         });
-        println!("{json}");
+        outln!("{json}");
     }
     match failure {
         None => Ok(()),
@@ -501,4 +587,168 @@ fn drainage_name(test: &geosph_materials::element::Test) -> &'static str {
             Drainage::Drained => "drained",
         },
     }
+}
+
+/// A record as read for inspection, with its velocity and displacement.
+struct Inspected {
+    path: PathBuf,
+    accelerogram: motion::Accelerogram,
+    record: motion::Record,
+    units: motion::Units,
+}
+
+fn inspect(input: &MotionInput) -> Result<Inspected, Failure> {
+    let units = motion::Units::parse(&input.units).ok_or_else(|| {
+        Failure::Input(format!(
+            "--units: expected g, m/s2 or cm/s2, found `{}`",
+            input.units
+        ))
+    })?;
+    let path = motion::resolve_record(&input.file, Some(Path::new(".")))
+        .map_err(|e| Failure::Input(e.to_string()))?;
+    let accelerogram = geosph_io::motion_spec::read_record_file(&path, Some(units), input.dt)?;
+    // As read: no taper, padding, filter or scaling; only the baseline of the velocity.
+    let processing = motion::Processing {
+        baseline: if input.no_baseline {
+            motion::Baseline::None
+        } else {
+            motion::Baseline::Linear
+        },
+        ..motion::Processing::none()
+    };
+    let record = motion::process(&accelerogram, &processing)
+        .map_err(|e| Failure::Input(format!("{}: {e}", path.display())))?;
+    Ok(Inspected {
+        path,
+        accelerogram,
+        record,
+        units,
+    })
+}
+
+/// The event line of a PEER header (its second line), if there is one.
+fn event_line(header: &[String]) -> Option<&str> {
+    (header.len() >= 4)
+        .then(|| header[1].trim())
+        .filter(|s| !s.is_empty())
+}
+
+fn motion_info(input: &MotionInput) -> Result<(), Failure> {
+    let r = inspect(input)?;
+    let acc = &r.accelerogram;
+    // Acceleration measures of the record as read; velocity and displacement integrated.
+    let m = motion::metrics::ground_motion_metrics(
+        &acc.acceleration,
+        r.record.velocities(),
+        r.record.displacement(),
+        acc.dt,
+    );
+    let g = motion::STANDARD_GRAVITY;
+    outln!("record: {}", r.path.display());
+    if let Some(e) = event_line(&acc.header) {
+        outln!("event: {e}");
+    }
+    outln!("units: {}", r.units.name());
+    outln!("dt: {} s", acc.dt);
+    outln!("points: {}", acc.len());
+    outln!("duration: {:.3} s (points × dt)", acc.len() as f64 * acc.dt);
+    outln!(
+        "PGA: {:.4} g = {:.4} m/s2 at {:.3} s",
+        m.pga.value / g,
+        m.pga.value,
+        m.pga.time
+    );
+    let baseline = if input.no_baseline {
+        "no baseline correction"
+    } else {
+        "linear baseline correction of the velocity"
+    };
+    outln!(
+        "PGV: {:.4} m/s at {:.3} s ({baseline})",
+        m.pgv.value,
+        m.pgv.time
+    );
+    outln!("PGD: {:.4} m at {:.3} s", m.pgd.value, m.pgd.time);
+    outln!("Arias intensity: {:.4} m/s", m.arias);
+    outln!(
+        "D5-95: {:.3} s (from {:.3} to {:.3} s)",
+        m.d5_95.duration(),
+        m.d5_95.start,
+        m.d5_95.end
+    );
+    Ok(())
+}
+
+fn motion_plot(input: &MotionInput, output: &Path) -> Result<(), Failure> {
+    use geosph_io::plot::{AxisScale, Figure, Panel, Series, render_png_scaled};
+    let r = inspect(input)?;
+    let rec = &r.record;
+    let dt = rec.dt();
+    let g = motion::STANDARD_GRAVITY;
+    let history = |x: &[f64], k: f64| -> Vec<(f64, f64)> {
+        x.iter()
+            .enumerate()
+            .map(|(i, v)| (i as f64 * dt, v * k))
+            .collect()
+    };
+    let periods = motion::metrics::log_periods(0.01, 10.0, 200);
+    let acc = &r.accelerogram.acceleration;
+    let spectrum = motion::metrics::response_spectrum(acc, dt, 0.05, &periods);
+    let m = motion::metrics::ground_motion_metrics(acc, rec.velocities(), rec.displacement(), dt);
+    let name = r
+        .path
+        .file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let title = match event_line(&r.accelerogram.header) {
+        Some(e) => format!("{name}: {e}"),
+        None => name,
+    };
+    let figure = Figure {
+        title,
+        panels: vec![
+            Panel {
+                title: format!("Acceleration (PGA {:.3} g)", m.pga.value / g),
+                x_label: "t (s)".into(),
+                y_label: "a (g)".into(),
+                series: vec![Series::new("", history(acc, 1.0 / g))],
+            },
+            Panel {
+                title: format!("Velocity (PGV {:.3} m/s)", m.pgv.value),
+                x_label: "t (s)".into(),
+                y_label: "v (m/s)".into(),
+                series: vec![Series::new("", history(rec.velocities(), 1.0))],
+            },
+            Panel {
+                title: format!("Displacement (PGD {:.3} m)", m.pgd.value),
+                x_label: "t (s)".into(),
+                y_label: "d (m)".into(),
+                series: vec![Series::new("", history(rec.displacement(), 1.0))],
+            },
+            Panel {
+                title: "Response spectrum, 5 % damping".into(),
+                x_label: "T (s)".into(),
+                y_label: "Sa (g)".into(),
+                series: vec![Series::new(
+                    "",
+                    spectrum.iter().map(|s| (s.period, s.psa / g)).collect(),
+                )],
+            },
+        ],
+        columns: 2,
+        size: (1400, 1100),
+    };
+    render_png_scaled(
+        &figure,
+        &[
+            AxisScale::Linear,
+            AxisScale::Linear,
+            AxisScale::Linear,
+            AxisScale::Log,
+        ],
+        output,
+    )
+    .map_err(|e| Failure::Run(e.into()))?;
+    eprintln!("plot written to {}", output.display());
+    Ok(())
 }

@@ -531,6 +531,8 @@ pub enum MotionSpec {
     Ricker(RickerSpec),
     /// Sine pulse in velocity.
     Sine(SineSpec),
+    /// A recorded accelerogram (docs/motions.md).
+    Record(crate::motion_spec::RecordSpec),
 }
 
 /// Direction of the input motion.

@@ -8,6 +8,7 @@ pub mod case;
 pub mod element_spec;
 pub mod error;
 pub mod geometry;
+pub mod motion_spec;
 pub mod output;
 pub mod plan;
 pub mod plot;

@@ -890,9 +890,30 @@ fn build(ctx: &Ctx<'_>, case: Case, base_dir: &Path, stem: &str) -> Result<Plan,
         ));
     }
 
+    let model_height = {
+        let mut top = 0usize;
+        let mut bottom = usize::MAX;
+        for j in 0..ny {
+            if (0..nx).any(|i| lattice.cells[j * nx + i].is_some()) {
+                top = top.max(j + 1);
+                bottom = bottom.min(j);
+            }
+        }
+        (top - bottom) as f64 * dx
+    };
+    let vs_min = materials
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| lattice.cells.contains(&Some(*k as u16)))
+        .map(|(_, m)| {
+            let state = m.model.initial_state(&geosph_core::Sym3::ZERO);
+            m.s_wave_speed(&geosph_core::Sym3::ZERO, &state, m.density)
+        })
+        .fold(f64::INFINITY, f64::min);
+
     // Motion.
     let mk = |k: &str| KeyPath::root("motion").key(k);
-    let base_motion = match &case.motion {
+    let mut base_motion = match &case.motion {
         None => None,
         Some(MotionSpec::Ricker(r)) => {
             let amplitude = ctx.finite(&mk("amplitude"), r.amplitude)?;
@@ -902,6 +923,12 @@ fn build(ctx: &Ctx<'_>, case: Case, base_dir: &Path, stem: &str) -> Result<Plan,
                 w.t0 = ctx.non_negative(mk("t0"), t0)?;
             }
             Some((Motion::Ricker(w), component(r.component)))
+        }
+        Some(MotionSpec::Record(r)) => {
+            let src = crate::motion_spec::SpecSource::new(ctx.text, ctx.source, base_dir);
+            let (record, component) =
+                crate::motion_spec::build_record(r, &src, Some(vs_min / (10.0 * dx)))?;
+            Some((Motion::Record(record), component))
         }
         Some(MotionSpec::Sine(s)) => {
             let amplitude = ctx.finite(&mk("amplitude"), s.amplitude)?;
@@ -999,6 +1026,18 @@ fn build(ctx: &Ctx<'_>, case: Case, base_dir: &Path, stem: &str) -> Result<Plan,
             ));
         }
     }
+    if let Some((Motion::Record(rec), _)) = &mut base_motion {
+        if compliant_base.is_some() && rec.site() == geosph_motion::Site::Within {
+            return Err(ctx.err(
+                KeyPath::root("motion").key("site"),
+                "a within (downhole) record must not drive a compliant base: use a rigid base (dynamic_base = \"same\") or deconvolve it to the upgoing wave (theory.md 6.6)",
+            ));
+        }
+        if compliant_base.is_none() {
+            // A rigid base prescribes the whole motion, not the incident half.
+            *rec = rec.clone().for_rigid_base();
+        }
+    }
     let seismic = SeismicBoundaries {
         compliant_base,
         free_field_left: b.dynamic_left == DynamicSideSpec::FreeField,
@@ -1015,26 +1054,6 @@ fn build(ctx: &Ctx<'_>, case: Case, base_dir: &Path, stem: &str) -> Result<Plan,
     if case.stages.is_empty() {
         return Err(ctx.err(KeyPath::default(), "the case defines no [[stage]]"));
     }
-    let model_height = {
-        let mut top = 0usize;
-        let mut bottom = usize::MAX;
-        for j in 0..ny {
-            if (0..nx).any(|i| lattice.cells[j * nx + i].is_some()) {
-                top = top.max(j + 1);
-                bottom = bottom.min(j);
-            }
-        }
-        (top - bottom) as f64 * dx
-    };
-    let vs_min = materials
-        .iter()
-        .enumerate()
-        .filter(|(k, _)| lattice.cells.contains(&Some(*k as u16)))
-        .map(|(_, m)| {
-            let state = m.model.initial_state(&geosph_core::Sym3::ZERO);
-            m.s_wave_speed(&geosph_core::Sym3::ZERO, &state, m.density)
-        })
-        .fold(f64::INFINITY, f64::min);
     let mut stages = Vec::new();
     for (k, st) in case.stages.iter().enumerate() {
         let sk = |key: &str| KeyPath::root("stage").idx(k).key(key);

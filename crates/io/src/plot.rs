@@ -12,6 +12,8 @@
 use geosph_materials::AnyModel;
 use geosph_materials::element::{Drainage, History, Row, Test};
 use plotters::coord::Shift;
+use plotters::coord::ranged1d::ValueFormatter;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 use std::path::Path;
@@ -143,15 +145,43 @@ fn draw_err<E: std::fmt::Debug>(e: E) -> PlotError {
     PlotError(format!("{e:?}"))
 }
 
+/// Scale of the x axis of a panel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum AxisScale {
+    /// Linear axis.
+    #[default]
+    Linear,
+    /// Logarithmic axis (points with x ≤ 0 are skipped).
+    Log,
+}
+
 /// Draws `figure` and writes it as a PNG file.
 pub fn render_png(figure: &Figure, path: &Path) -> Result<(), PlotError> {
-    let png = render_png_bytes(figure)?;
+    render_png_scaled(figure, &[], path)
+}
+
+/// Draws `figure` with the x-axis scale of each panel given by `x_scales` (panels beyond its
+/// length are linear) and writes it as a PNG file.
+pub fn render_png_scaled(
+    figure: &Figure,
+    x_scales: &[AxisScale],
+    path: &Path,
+) -> Result<(), PlotError> {
+    let png = render_png_bytes_scaled(figure, x_scales)?;
     std::fs::write(path, png)
         .map_err(|e| PlotError(format!("cannot write {}: {e}", path.display())))
 }
 
 /// Draws `figure` into PNG bytes.
 pub fn render_png_bytes(figure: &Figure) -> Result<Vec<u8>, PlotError> {
+    render_png_bytes_scaled(figure, &[])
+}
+
+/// Draws `figure` into PNG bytes, with the x-axis scales of [`render_png_scaled`].
+pub fn render_png_bytes_scaled(
+    figure: &Figure,
+    x_scales: &[AxisScale],
+) -> Result<Vec<u8>, PlotError> {
     register_font()?;
     let (w, h) = figure.size;
     if w < 100 || h < 100 || w > 10_000 || h > 10_000 {
@@ -171,8 +201,9 @@ pub fn render_png_bytes(figure: &Figure) -> Result<Vec<u8>, PlotError> {
         let cols = figure.columns.max(1);
         let rows = figure.panels.len().div_ceil(cols).max(1);
         let areas = body.split_evenly((rows, cols));
-        for (area, panel) in areas.iter().zip(&figure.panels) {
-            draw_panel(&root, area, panel)?;
+        for (k, (area, panel)) in areas.iter().zip(&figure.panels).enumerate() {
+            let scale = x_scales.get(k).copied().unwrap_or_default();
+            draw_panel(&root, area, panel, scale)?;
         }
         root.present().map_err(draw_err)?;
     }
@@ -192,21 +223,68 @@ pub fn render_png_bytes(figure: &Figure) -> Result<Vec<u8>, PlotError> {
     Ok(out)
 }
 
+/// Range of the positive finite values of `v`, widened by 5 % of a decade at each end (one
+/// decade around a single value; `(0.1, 10)` when there is none).
+fn log_range(v: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+    for x in v.filter(|x| x.is_finite() && *x > 0.0) {
+        lo = lo.min(x);
+        hi = hi.max(x);
+    }
+    if !lo.is_finite() {
+        return (0.1, 10.0);
+    }
+    if hi <= lo * (1.0 + 1e-9) {
+        return (lo / 10f64.sqrt(), hi * 10f64.sqrt());
+    }
+    let pad = 10f64.powf(0.05 * (hi / lo).log10());
+    (lo / pad, hi * pad)
+}
+
 fn draw_panel<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     area: &DrawingArea<DB, Shift>,
     panel: &Panel,
+    x_scale: AxisScale,
 ) -> Result<(), PlotError> {
     let all = || panel.series.iter().flat_map(|s| s.points.iter());
-    let (x0, x1) = padded_range(all().map(|q| q.0));
-    let (y0, y1) = padded_range(all().map(|q| q.1));
-    let mut chart = ChartBuilder::on(area)
+    let mut builder = ChartBuilder::on(area);
+    builder
         .caption(&panel.title, (FONT_FAMILY, 18))
         .margin(12)
         .x_label_area_size(42)
-        .y_label_area_size(64)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(draw_err)?;
+        .y_label_area_size(64);
+    match x_scale {
+        AxisScale::Linear => {
+            let (x0, x1) = padded_range(all().map(|q| q.0));
+            let (y0, y1) = padded_range(all().map(|q| q.1));
+            let chart = builder
+                .build_cartesian_2d(x0..x1, y0..y1)
+                .map_err(draw_err)?;
+            finish_panel(root, chart, panel, false)
+        }
+        AxisScale::Log => {
+            let (x0, x1) = log_range(all().map(|q| q.0));
+            let (y0, y1) = padded_range(all().filter(|q| q.0 > 0.0).map(|q| q.1));
+            let chart = builder
+                .build_cartesian_2d((x0..x1).log_scale(), y0..y1)
+                .map_err(draw_err)?;
+            finish_panel(root, chart, panel, true)
+        }
+    }
+}
+
+/// Mesh, lines and legend of a panel whose chart is built (linear or log x axis).
+fn finish_panel<'a, DB, X>(
+    root: &DrawingArea<DB, Shift>,
+    mut chart: ChartContext<'a, DB, Cartesian2d<X, RangedCoordf64>>,
+    panel: &Panel,
+    log_x: bool,
+) -> Result<(), PlotError>
+where
+    DB: DrawingBackend + 'a,
+    X: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
     chart
         .configure_mesh()
         .x_desc(panel.x_label.as_str())
@@ -234,7 +312,17 @@ fn draw_panel<DB: DrawingBackend>(
             }
             LineStyle::Reference => (RGBColor(120, 120, 120), 1),
         };
-        let pixels = pixel_path(&s.points, |p| chart.backend_coord(&p));
+        let pixels = if log_x {
+            // Points at x ≤ 0 have no place on a log axis: they break the line.
+            let pts: Vec<(f64, f64)> = s
+                .points
+                .iter()
+                .map(|&(x, y)| if x > 0.0 { (x, y) } else { (f64::NAN, y) })
+                .collect();
+            pixel_path(&pts, |p| chart.backend_coord(&p))
+        } else {
+            pixel_path(&s.points, |p| chart.backend_coord(&p))
+        };
         draw_polyline(root, &pixels, (&cx, &cy), c, width)?;
         if !s.label.is_empty() {
             labelled = true;
@@ -566,6 +654,39 @@ mod tests {
         ];
         let p = pixel_path(&pts, |(x, y)| (x as i32, y as i32));
         assert_eq!(p, vec![Some((0, 0)), Some((2, 0)), None, Some((3, 1))]);
+    }
+
+    #[test]
+    fn log_ranges_cover_the_positive_values() {
+        let (a, b) = log_range([0.0, 0.01, 10.0, f64::NAN].into_iter());
+        assert!(a < 0.01 && a > 0.005 && b > 10.0 && b < 20.0, "{a} {b}");
+        assert_eq!(log_range([-1.0].into_iter()), (0.1, 10.0));
+    }
+
+    #[test]
+    fn a_log_axis_figure_renders_to_png() {
+        let fig = Figure {
+            title: "spectrum".into(),
+            panels: vec![
+                Panel {
+                    title: "log".into(),
+                    x_label: "T (s)".into(),
+                    y_label: "Sa".into(),
+                    series: vec![Series::new(
+                        "",
+                        (0..50)
+                            .map(|k| (0.01 * 1.15f64.powi(k), (k as f64).sin()))
+                            .chain([(0.0, 1.0)])
+                            .collect(),
+                    )],
+                },
+                Panel::default(),
+            ],
+            columns: 2,
+            size: (600, 300),
+        };
+        let png = render_png_bytes_scaled(&fig, &[AxisScale::Log]).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     }
 
     #[test]

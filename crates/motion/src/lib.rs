@@ -1,11 +1,31 @@
 //! Ground motions for geosph: the input velocity history applied at the base of a model.
 //!
-//! This crate never sees a particle. It turns a description of a motion (an analytic wavelet
-//! now; recorded accelerograms with the seismic-boundary work) into a velocity history
-//! `v(t)` in m/s that the solver samples at its own time levels (theory.md 6.6).
+//! This crate never sees a particle. It turns a description of a motion (an analytic wavelet,
+//! or a recorded accelerogram) into a velocity history `v(t)` in m/s that the solver samples at
+//! its own time levels (theory.md 6.6).
+//!
+//! Records: [`read`] reads PEER `.AT2` files and plain text series, [`search`] finds them,
+//! [`process`] turns them into a [`Record`] (integration, baseline, taper, padding, low-pass,
+//! scaling, outcrop or within), [`metrics`] gives their intensity measures and response
+//! spectrum, and [`spectrum`] their Fourier amplitude spectra with Konno–Ohmachi smoothing.
+//! `docs/motions.md` is the user-facing reference.
 
+pub mod error;
+pub mod metrics;
+pub mod process;
+pub mod read;
+pub mod record;
+pub mod search;
+pub mod spectrum;
 pub mod wavelet;
 
+pub use error::{MotionError, ReadError};
+pub use metrics::{GroundMotionMetrics, Peak, SignificantDuration, SpectralOrdinate};
+pub use process::{Baseline, Processing, Scaling, process};
+pub use read::{Accelerogram, Format, RawSeries, STANDARD_GRAVITY, Units};
+pub use record::{Record, Site};
+pub use search::{MOTION_PATH_VAR, resolve_record};
+pub use spectrum::{KONNO_OHMACHI_B, fourier_amplitude, konno_ohmachi};
 pub use wavelet::{Ricker, SinePulse};
 
 /// A velocity history that the solver can sample at any time.
@@ -32,6 +52,9 @@ pub enum Motion {
     Ricker(Ricker),
     /// Tapered or untapered sine pulse in velocity.
     Sine(SinePulse),
+    /// A processed recorded accelerogram; its velocity is the input velocity (half the
+    /// recorded motion for an outcrop record, see [`Record`]).
+    Record(Record),
 }
 
 impl VelocityHistory for Motion {
@@ -39,6 +62,7 @@ impl VelocityHistory for Motion {
         match self {
             Motion::Ricker(r) => r.velocity(t),
             Motion::Sine(s) => s.velocity(t),
+            Motion::Record(r) => r.velocity(t),
         }
     }
 
@@ -46,6 +70,7 @@ impl VelocityHistory for Motion {
         match self {
             Motion::Ricker(r) => r.end_time(),
             Motion::Sine(s) => s.end_time(),
+            Motion::Record(r) => r.end_time(),
         }
     }
 }

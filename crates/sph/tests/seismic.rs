@@ -296,28 +296,49 @@ fn stages(shake: f64) -> [Stage; 2] {
     ]
 }
 
+/// The folder of the shared ground-motion records: `GEOSPH_MOTION_PATH` (its first entry), or
+/// the project's sibling folder `../shared/motions`.
+fn motions_folder() -> std::path::PathBuf {
+    match std::env::var("GEOSPH_MOTION_PATH") {
+        Ok(v) if !v.is_empty() => std::path::PathBuf::from(v.split(':').next().unwrap()),
+        _ => std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/motions"),
+    }
+}
+
 #[test]
 fn level_strip_with_free_field_sides_moves_like_the_free_field() {
     // V7, first part: a 30 m wide level strip, 10 m soft layer over 10 m of foundation, dx =
-    // 0.5 m, compliant base, free-field sides; a 4 Hz Ricker incident pulse. Every surface point
-    // across the width must see the peak velocity of the free-field column's surface.
-    let spec = layered(
-        30.0,
-        0.5,
-        false,
-        true,
-        Motion::Ricker(Ricker::new(0.05, 4.0)),
-    );
+    // 1 m, compliant base, free-field sides, gravity and a geostatic stage first, shaken by the
+    // strongest 4 s of the Loma Prieta Gilroy-Gavilan record (RSN763, outcrop: incident = half),
+    // low-passed at the resolvable 9 Hz. Every surface point across the width must see the peak
+    // velocity of the free-field column's surface.
+    use geosph_motion::{Accelerogram, Format, Processing, Units, process};
+    let path = motions_folder().join("RSN763_LOMAP_GIL067.AT2");
+    let full =
+        Accelerogram::read(&path, Format::At2, Units::G).expect("the shared Loma Prieta record");
+    let (a, b) = ((2.0 / full.dt) as usize, (6.0 / full.dt) as usize);
+    let segment = Accelerogram::new(full.dt, full.acceleration[a..b].to_vec());
+    let record = process(
+        &segment,
+        &Processing {
+            taper: 0.1,
+            padding: 0.5,
+            lowpass: Some(9.0),
+            ..Processing::default()
+        },
+    )
+    .unwrap();
+    let spec = layered(30.0, 1.0, false, true, Motion::Record(record));
     let mut sim = Simulation::build(spec).unwrap();
-    let xs = [0.5, 5.0, 10.0, 15.0, 20.0, 25.0, 29.5];
-    let points: Vec<Vec2> = xs.iter().map(|&x| Vec2::new(x, 19.75)).collect();
+    let xs = [0.5, 5.5, 10.5, 15.5, 20.5, 25.5, 29.5];
+    let points: Vec<Vec2> = xs.iter().map(|&x| Vec2::new(x, 19.5)).collect();
     let mut peaks = Peaks {
         peak: vec![0.0; points.len()],
         history: vec![Vec::new(); points.len()],
         points,
         free_field: Vec::new(),
     };
-    sim.run(&stages(1.5), &mut peaks).unwrap();
+    sim.run(&stages(4.5), &mut peaks).unwrap();
     let reference = peaks.free_field[0];
     println!(
         "free-field surface peak {reference:.5} m/s (right column {:.5})",

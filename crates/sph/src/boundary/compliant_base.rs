@@ -90,7 +90,7 @@ pub(crate) fn total_stress(p: &Particles, i: usize) -> Sym3 {
 impl BoundaryCondition for CompliantBase {
     fn describe(&self) -> String {
         format!(
-            "compliant base (half-space rho {} kg/m³, Cs {} m/s, Cp {} m/s; static: {})",
+            "compliant base (half-space rho {:.0} kg/m³, Cs {:.1} m/s, Cp {:.1} m/s; static: {})",
             self.half_space.density,
             self.half_space.s_wave_speed,
             self.half_space.p_wave_speed,
