@@ -465,3 +465,90 @@ pub fn site_response(
             .collect(),
     })
 }
+
+/// Kinetic plus elastic energy of the real particles at every step (per unit thickness).
+struct EnergyRecorder(Vec<(f64, f64)>);
+
+impl Observer for EnergyRecorder {
+    fn observe(&mut self, view: &StepView<'_>) -> Result<(), ObserverError> {
+        let p = &view.sim.particles;
+        let mut e = 0.0;
+        for i in 0..p.n_real {
+            let (s, d) = (p.stress[i], p.strain[i]);
+            e += 0.5 * p.mass[i] * p.velocity[i].norm2();
+            e += 0.5 * p.volume[i] * (s.xx * d.xx + s.yy * d.yy + 2.0 * s.xy * d.xy);
+        }
+        self.0.push((view.stage_time, e));
+        Ok(())
+    }
+}
+
+/// Energy history of a periodic elastic column (`rows` × 4 at 0.25 m, Vs = 100 m/s, ν = 0.3,
+/// ρ = 1800 kg/m³, no gravity) through which a 5 Hz Ricker pulse travels (theory.md V2): on a
+/// compliant base over a half-space equal to the column (`compliant`), or on a rigid base
+/// moving with the outcrop motion (twice the incident pulse). `component` selects S or P.
+pub fn pulse_energy(
+    rows: usize,
+    compliant: bool,
+    component: geosph_motion::Component,
+    duration: f64,
+) -> Result<Vec<(f64, f64)>, SimulationError> {
+    use crate::boundary::compliant_base::HalfSpace;
+    use crate::simulation::SeismicBoundaries;
+    use geosph_motion::{Motion, Ricker};
+    let (vs, nu, rho, dx): (f64, f64, f64, f64) = (100.0, 0.3, 1800.0, 0.25);
+    let g = rho * vs * vs;
+    let vp = vs * (2.0 * (1.0 - nu) / (1.0 - 2.0 * nu)).sqrt();
+    let mut lattice = Lattice::new(Vec2::ZERO, dx, 4, rows);
+    lattice.cells.fill(Some(0));
+    let amplitude = if compliant { 0.01 } else { 0.02 };
+    let spec = ModelSpec {
+        lattice,
+        materials: vec![Material {
+            name: "column".into(),
+            model: AnyModel::LinearElastic(LinearElastic {
+                young_modulus: 2.0 * g * (1.0 + nu),
+                poisson_ratio: nu,
+            }),
+            density: rho,
+            k0: nu / (1.0 - nu),
+            saturated: None,
+        }],
+        left: SideCondition::Periodic,
+        right: SideCondition::Periodic,
+        base: SideCondition::Wall(WallKind::Fixed),
+        base_motion: Some((Motion::Ricker(Ricker::new(amplitude, 5.0)), component)),
+        initial_stress: InitialStress::Zero,
+        drained_walls: DrainedWalls::default(),
+        seismic: SeismicBoundaries {
+            compliant_base: compliant.then_some(HalfSpace {
+                density: rho,
+                s_wave_speed: vs,
+                p_wave_speed: vp,
+            }),
+            ..Default::default()
+        },
+        settings: Settings {
+            smoothing_length: 1.2 * dx,
+            spacing: dx,
+            gravity: 0.0,
+            cfl: 0.1,
+            fixed_time_step: None,
+            diffusion_number: 0.1,
+            water: None,
+        },
+    };
+    let mut sim = Simulation::build(spec)?;
+    let mut energy = EnergyRecorder(Vec::new());
+    let stages = [Stage {
+        name: "pulse".into(),
+        kind: StageKind::Dynamic { damping: 0.0 },
+        duration,
+        stabilisation: StabilisationParams {
+            artificial_stress: 0.0,
+            ..StabilisationParams::default()
+        },
+    }];
+    sim.run(&stages, &mut energy)?;
+    Ok(energy.0)
+}

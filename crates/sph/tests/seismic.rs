@@ -35,92 +35,11 @@ fn p_speed(vs: f64, nu: f64) -> f64 {
     vs * (2.0 * (1.0 - nu) / (1.0 - 2.0 * nu)).sqrt()
 }
 
-/// A periodic column `rows` × 4 at spacing `dx`, no gravity, on a compliant base (or a rigid
-/// moving base when `half_space` is None).
-fn column(
-    rows: usize,
-    dx: f64,
-    mat: Material,
-    half_space: Option<HalfSpace>,
-    motion: Motion,
-    component: Component,
-) -> ModelSpec {
-    let mut lattice = Lattice::new(Vec2::ZERO, dx, 4, rows);
-    lattice.cells.fill(Some(0));
-    ModelSpec {
-        lattice,
-        materials: vec![mat],
-        left: SideCondition::Periodic,
-        right: SideCondition::Periodic,
-        base: SideCondition::Wall(WallKind::Fixed),
-        base_motion: Some((motion, component)),
-        initial_stress: InitialStress::Zero,
-        drained_walls: Default::default(),
-        seismic: SeismicBoundaries {
-            compliant_base: half_space,
-            ..Default::default()
-        },
-        settings: Settings {
-            smoothing_length: 1.2 * dx,
-            spacing: dx,
-            gravity: 0.0,
-            cfl: 0.1,
-            fixed_time_step: None,
-            diffusion_number: 0.1,
-            water: None,
-        },
-    }
-}
-
-/// Kinetic plus elastic energy of the real particles over time.
-struct Energy(Vec<(f64, f64)>);
-
-impl Observer for Energy {
-    fn observe(&mut self, v: &StepView<'_>) -> Result<(), ObserverError> {
-        let p = &v.sim.particles;
-        let mut e = 0.0;
-        for i in 0..p.n_real {
-            let (s, d) = (p.stress[i], p.strain[i]);
-            e += 0.5 * p.mass[i] * p.velocity[i].norm2();
-            e += 0.5 * p.volume[i] * (s.xx * d.xx + s.yy * d.yy + 2.0 * s.xy * d.xy);
-        }
-        self.0.push((v.stage_time, e));
-        Ok(())
-    }
-}
-
-fn residual_energy(
-    half_space: Option<HalfSpace>,
-    component: Component,
-    t_end: f64,
-    after: f64,
-) -> (f64, f64) {
-    let (vs, nu, rho) = (100.0, 0.3, 1800.0);
-    let fp = 5.0;
-    let amp = if half_space.is_some() { 0.01 } else { 0.02 };
-    let spec = column(
-        80,
-        0.25,
-        elastic(vs, nu, rho),
-        half_space,
-        Motion::Ricker(Ricker::new(amp, fp)),
-        component,
-    );
-    let mut sim = Simulation::build(spec).unwrap();
-    let mut energy = Energy(Vec::new());
-    let stages = [Stage {
-        name: "pulse".into(),
-        kind: StageKind::Dynamic { damping: 0.0 },
-        duration: t_end,
-        stabilisation: StabilisationParams {
-            artificial_stress: 0.0,
-            ..Default::default()
-        },
-    }];
-    sim.run(&stages, &mut energy).unwrap();
-    let peak = energy.0.iter().map(|e| e.1).fold(0.0, f64::max);
-    let late = energy
-        .0
+/// Largest energy after `after` over the peak energy.
+fn residual_energy(compliant: bool, component: Component, t_end: f64, after: f64) -> (f64, f64) {
+    let e = geosph_sph::verification::pulse_energy(80, compliant, component, t_end).unwrap();
+    let peak = e.iter().map(|e| e.1).fold(0.0, f64::max);
+    let late = e
         .iter()
         .filter(|e| e.0 >= after)
         .map(|e| e.1)
@@ -133,15 +52,9 @@ fn compliant_base_absorbs_s_and_p_pulses() {
     // V2: half-space equal to the column (Vs = 100 m/s, nu = 0.3, Vp = 187 m/s, rho = 1800),
     // H = 20 m, dx = 0.25 m, Ricker 5 Hz (wavelength 20 m = 80 dx). The pulse has left through
     // the base by t0 + 2H/V + 2/f_p: 1.1 s (S), 0.91 s (P).
-    let (vs, nu, rho) = (100.0, 0.3, 1800.0);
-    let hs = HalfSpace {
-        density: rho,
-        s_wave_speed: vs,
-        p_wave_speed: p_speed(vs, nu),
-    };
-    let (s_left, s_peak) = residual_energy(Some(hs), Component::Horizontal, 1.5, 1.15);
-    let (p_left, p_peak) = residual_energy(Some(hs), Component::Vertical, 1.3, 0.95);
-    let (rigid_left, _) = residual_energy(None, Component::Horizontal, 1.5, 1.15);
+    let (s_left, s_peak) = residual_energy(true, Component::Horizontal, 1.5, 1.15);
+    let (p_left, p_peak) = residual_energy(true, Component::Vertical, 1.3, 0.95);
+    let (rigid_left, _) = residual_energy(false, Component::Horizontal, 1.5, 1.15);
     println!(
         "energy left after the pulse: S {:.3} % (peak {s_peak:.3e} J/m), P {:.3} % (peak {p_peak:.3e} J/m); rigid base: {:.1} %",
         100.0 * s_left,
