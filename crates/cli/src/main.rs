@@ -12,6 +12,7 @@ macro_rules! outln {
     }};
 }
 
+mod bench;
 mod progress;
 
 use anyhow::Context;
@@ -58,6 +59,25 @@ enum Command {
         /// Only print errors.
         #[arg(short, long)]
         quiet: bool,
+    },
+    /// Time the standard performance workloads (output off) and print particle-steps per second.
+    Bench {
+        /// elastic-slope, liquefaction-slope, scaled, or all (default: elastic-slope and
+        /// liquefaction-slope).
+        #[arg(long)]
+        workload: Option<String>,
+        /// Steps to time.
+        #[arg(long, default_value_t = 200)]
+        steps: u64,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Particle-count multiplier of the `scaled` workload (4, 16, 64, ...).
+        #[arg(long, default_value_t = 4.0)]
+        scale: f64,
+        /// Print JSON lines instead of tables.
+        #[arg(long)]
+        json: bool,
     },
     /// Validate a case and print what a run would cost, without running it.
     Check {
@@ -147,6 +167,13 @@ fn main() -> ExitCode {
             quiet,
         } => run(case.as_deref(), output.as_deref(), threads, quiet),
         Command::Check { case } => check(&case),
+        Command::Bench {
+            workload,
+            steps,
+            threads,
+            scale,
+            json,
+        } => bench_command(workload.as_deref(), steps, threads, scale, json),
         Command::Init { name, force } => init(name.as_deref(), force),
         Command::Element { spec, output, plot } => {
             element(&spec, output.as_deref(), plot.as_deref())
@@ -750,5 +777,34 @@ fn motion_plot(input: &MotionInput, output: &Path) -> Result<(), Failure> {
     )
     .map_err(|e| Failure::Run(e.into()))?;
     eprintln!("plot written to {}", output.display());
+    Ok(())
+}
+
+fn bench_command(
+    workload: Option<&str>,
+    steps: u64,
+    threads: Option<usize>,
+    scale: f64,
+    json: bool,
+) -> Result<(), Failure> {
+    set_threads(threads)?;
+    if !(scale >= 1.0 && scale.is_finite()) {
+        return Err(Failure::Input(format!(
+            "--scale must be >= 1, found {scale}"
+        )));
+    }
+    let names: Vec<&str> = match workload {
+        None => vec!["elastic-slope", "liquefaction-slope"],
+        Some("all") => vec!["elastic-slope", "liquefaction-slope", "scaled"],
+        Some(w) => vec![w],
+    };
+    for name in names {
+        let r = bench::run_workload(name, steps, scale).map_err(Failure::Input)?;
+        if json {
+            outln!("{}", serde_json::to_string(&r).unwrap_or_default());
+        } else {
+            bench::print_table(&r);
+        }
+    }
     Ok(())
 }

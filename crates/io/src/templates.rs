@@ -6,3 +6,9 @@ pub const QUICKSTART: &str = include_str!("../../../cases/quickstart.toml");
 
 /// The commented template of `geosph init`.
 pub const TEMPLATE: &str = include_str!("template.toml");
+
+/// The seed's elastic slope (section 3.1) as shipped in `cases/` (used by `geosph bench`).
+pub const ELASTIC_SLOPE: &str = include_str!("../../../cases/elastic_slope_loma_prieta.toml");
+
+/// The seed's liquefaction slope (section 4) as shipped in `cases/` (used by `geosph bench`).
+pub const LIQUEFACTION_SLOPE: &str = include_str!("../../../cases/liquefaction_slope.toml");

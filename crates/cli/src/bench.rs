@@ -1,0 +1,189 @@
+//! `geosph bench`: the standard performance workloads (issue 6), timed with output off.
+//!
+//! Workloads start from the K0 state of the shipped cases and run dynamic steps with the
+//! seismic boundaries active (compliant base, free-field columns) under a Ricker input, so that
+//! no record is needed:
+//! - `elastic-slope`: the seed's elastic slope (23,250 particles at 0.2 m);
+//! - `liquefaction-slope`: the seed's liquefaction slope (SANISAND-Sf sand, MCC clay, elastic
+//!   bedrock; about 23,500 particles at 0.5 m);
+//! - `scaled`: the elastic slope with `scale` times as many particles (spacing 0.2/√scale).
+
+use geosph_io::Plan;
+use geosph_sph::stage::{Stage, StageKind};
+use geosph_sph::{Simulation, SimulationError};
+use std::path::Path;
+use std::time::Instant;
+
+/// One benchmark measurement.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct BenchResult {
+    /// Workload name.
+    pub workload: String,
+    /// Real particles.
+    pub particles: usize,
+    /// Real + boundary particles, including the free-field columns.
+    pub total_particles: usize,
+    /// Steps timed.
+    pub steps: u64,
+    /// Threads.
+    pub threads: usize,
+    /// Wall time of the timed steps, s.
+    pub wall_time: f64,
+    /// Real particle-steps per second.
+    pub particle_steps_per_second: f64,
+    /// Nanoseconds per real particle-step.
+    pub ns_per_particle_step: f64,
+    /// Seconds per phase (neighbours, correction, stress prep, momentum, kinematics, pore
+    /// pressure, constitutive, boundaries, integration).
+    pub phases: Vec<(String, f64)>,
+    /// Peak resident memory of the process divided by the real particles, bytes.
+    pub peak_memory_per_particle: f64,
+    /// Memory held by the solver's arrays divided by the real particles, bytes.
+    pub solver_memory_per_particle: f64,
+    /// Time step, s.
+    pub time_step: f64,
+}
+
+/// The case text of a workload, with a Ricker input in place of the record.
+fn workload_text(name: &str, scale: f64) -> Result<String, String> {
+    let ricker = "[motion]\ntype = \"ricker\"\namplitude = 0.2\npeak_frequency = 3.0\n";
+    let replace_motion = |text: &str| -> String {
+        let start = text.find("[motion]").expect("case has a [motion] table");
+        let end = text[start..]
+            .find("\n[[stage]]")
+            .map_or(text.len(), |k| start + k);
+        format!("{}{}{}", &text[..start], ricker, &text[end..])
+    };
+    match name {
+        "elastic-slope" => Ok(replace_motion(geosph_io::templates::ELASTIC_SLOPE)),
+        "liquefaction-slope" => Ok(replace_motion(geosph_io::templates::LIQUEFACTION_SLOPE)),
+        "scaled" => {
+            let dx = 0.2 / scale.sqrt();
+            let text = replace_motion(geosph_io::templates::ELASTIC_SLOPE);
+            Ok(text.replace("spacing = 0.2\n", &format!("spacing = {dx}\n")))
+        }
+        other => Err(format!(
+            "unknown workload `{other}` (expected elastic-slope, liquefaction-slope or scaled)"
+        )),
+    }
+}
+
+/// Peak resident set size of this process, bytes (Linux `VmHWM`), if known.
+fn peak_rss() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024.0)
+}
+
+/// Builds and times one workload.
+pub fn run_workload(name: &str, steps: u64, scale: f64) -> Result<BenchResult, String> {
+    let text = workload_text(name, scale)?;
+    let plan: Plan = geosph_io::plan::from_text(&text, Path::new(name), Path::new("."), name)
+        .map_err(|e| e.to_string())?;
+    let mut sim = Simulation::build(plan.model.clone()).map_err(|e| e.to_string())?;
+    let stab = plan.stages[0].stabilisation;
+    let dt = sim
+        .evaluate(0.0, 0.0, &stab)
+        .map_err(|e: SimulationError| e.to_string())?;
+    let stage = |n: u64| Stage {
+        name: "bench".into(),
+        kind: StageKind::Dynamic { damping: 0.0 },
+        duration: n as f64 * dt * (1.0 - 1e-9),
+        stabilisation: stab,
+    };
+    // Warm-up: allocation of every buffer, first neighbour lists.
+    let warm = 5;
+    sim.run(&[stage(warm)], &mut geosph_sph::observer::NoObserver)
+        .map_err(|e| e.to_string())?;
+    sim.work.timings = Default::default();
+    for ff in &mut sim.free_field {
+        ff.sim.work.timings = Default::default();
+    }
+    let step0 = sim.step;
+    let start = Instant::now();
+    sim.run(&[stage(steps)], &mut geosph_sph::observer::NoObserver)
+        .map_err(|e| e.to_string())?;
+    let wall = start.elapsed().as_secs_f64();
+    let done = sim.step - step0;
+    let n_real = sim.particles.n_real;
+    let total = sim.particles.len()
+        + sim
+            .free_field
+            .iter()
+            .map(|f| f.sim.particles.len())
+            .sum::<usize>();
+    let t = &sim.work.timings;
+    let phases = vec![
+        ("neighbours".to_string(), t.grid + t.neighbours),
+        ("correction".to_string(), t.correction),
+        ("stress prep".to_string(), t.stress_prep),
+        ("momentum".to_string(), t.momentum),
+        ("kinematics".to_string(), t.kinematics),
+        ("pore pressure".to_string(), t.pore_pressure),
+        ("constitutive".to_string(), t.constitutive),
+        ("boundaries".to_string(), t.boundaries),
+        ("integration".to_string(), t.integration),
+        (
+            "free-field columns".to_string(),
+            (wall - phases_total(t)).max(0.0),
+        ),
+    ];
+    let solver_bytes = sim.memory_bytes()
+        + sim
+            .free_field
+            .iter()
+            .map(|f| f.sim.memory_bytes())
+            .sum::<usize>();
+    Ok(BenchResult {
+        workload: if name == "scaled" {
+            format!("scaled x{scale}")
+        } else {
+            name.to_string()
+        },
+        particles: n_real,
+        total_particles: total,
+        steps: done,
+        threads: rayon::current_num_threads(),
+        wall_time: wall,
+        particle_steps_per_second: n_real as f64 * done as f64 / wall,
+        ns_per_particle_step: wall * 1e9 / (n_real as f64 * done as f64),
+        phases,
+        peak_memory_per_particle: peak_rss().map_or(f64::NAN, |b| b / n_real as f64),
+        solver_memory_per_particle: solver_bytes as f64 / n_real as f64,
+        time_step: dt,
+    })
+}
+
+fn phases_total(t: &geosph_sph::simulation::PhaseTimes) -> f64 {
+    t.grid
+        + t.neighbours
+        + t.correction
+        + t.stress_prep
+        + t.momentum
+        + t.kinematics
+        + t.pore_pressure
+        + t.constitutive
+        + t.boundaries
+        + t.integration
+}
+
+/// Prints a result as a table.
+pub fn print_table(r: &BenchResult) {
+    println!(
+        "workload {}: {} particles ({} with boundaries and free-field columns), {} steps of {:.3e} s, {} thread(s)",
+        r.workload, r.particles, r.total_particles, r.steps, r.time_step, r.threads
+    );
+    println!(
+        "  wall {:.3} s, {:.3e} particle-steps/s, {:.0} ns per particle-step",
+        r.wall_time, r.particle_steps_per_second, r.ns_per_particle_step
+    );
+    println!(
+        "  memory: peak RSS {:.0} B/particle, solver arrays {:.0} B/particle",
+        r.peak_memory_per_particle, r.solver_memory_per_particle
+    );
+    let total: f64 = r.phases.iter().map(|p| p.1).sum::<f64>().max(1e-12);
+    for (name, v) in &r.phases {
+        println!("  {name:<20} {v:8.3} s  {:5.1} %", 100.0 * v / total);
+    }
+}
