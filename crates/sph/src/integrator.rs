@@ -42,29 +42,47 @@ fn lap(t: &mut Instant, acc: &mut f64) {
 }
 
 impl Simulation {
-    /// Rebuilds the neighbour data at the current positions and assigns the boundary particles
-    /// for `t^n` in their current mode (used at a stage switch).
-    pub(crate) fn refresh_boundaries(&mut self) -> Result<(), SimulationError> {
-        let n_real = self.particles.n_real;
+    /// Rebuilds the cell grid and the Verlet lists at the current positions (wrapping periodic
+    /// positions first: between rebuilds they may stray outside the period, the lists keep
+    /// their images).
+    pub(crate) fn rebuild_neighbours(&mut self) -> Result<(), SimulationError> {
+        if let Some(per) = self.periodic {
+            for x in &mut self.particles.position {
+                x.x = per.wrap(x.x);
+            }
+        }
         let time = self.time;
+        let skin = crate::neighbours::SKIN_RATIO * self.kernel.h();
         self.work
             .grid
             .build(
                 &self.particles.position,
-                self.kernel.support(),
+                self.kernel.support() + skin,
                 self.periodic,
             )
             .map_err(|source| SimulationError::Neighbours { time, source })?;
         self.work.neighbours.build(
             &self.work.grid,
             &self.particles.position,
-            n_real,
+            self.particles.n_real,
             &self.kernel,
+            skin,
+            self.periodic,
         );
+        Ok(())
+    }
+
+    /// Rebuilds the neighbour data at the current positions and assigns the boundary particles
+    /// for `t^n` in their current mode (used at a stage switch).
+    pub(crate) fn refresh_boundaries(&mut self) -> Result<(), SimulationError> {
+        let n_real = self.particles.n_real;
+        self.rebuild_neighbours()?;
         correction_matrices(
             &self.work.neighbours,
+            &mut self.work.pairs,
+            &self.particles.position,
+            &self.kernel,
             &self.particles.volume,
-            self.kernel.value(0.0),
             &mut self.work.correction[..n_real],
             &mut self.work.laplacian_norm,
             &mut self.work.kernel_sum,
@@ -116,28 +134,24 @@ impl Simulation {
                 .for_each(|((v, vh), a)| *v = *vh + *a * half_prev);
         }
         lap(&mut t, &mut self.work.timings.integration);
-        // 2. Neighbours at x^n and boundary states.
-        let time = self.time;
-        self.work
-            .grid
-            .build(
-                &self.particles.position,
-                self.kernel.support(),
-                self.periodic,
-            )
-            .map_err(|source| SimulationError::Neighbours { time, source })?;
-        lap(&mut t, &mut self.work.timings.grid);
-        self.work.neighbours.build(
-            &self.work.grid,
-            &self.particles.position,
-            n_real,
-            &self.kernel,
-        );
-        lap(&mut t, &mut self.work.timings.neighbours);
+        // 2. Neighbours at x^n (rebuilt only when a particle has moved half the skin) and
+        // boundary states.
+        if let Some(i) =
+            (0..self.particles.len()).find(|&i| !self.particles.position[i].is_finite())
+        {
+            return Err(self.non_finite("position", i));
+        }
+        if self.work.neighbours.needs_rebuild(&self.particles.position) {
+            lap(&mut t, &mut self.work.timings.integration);
+            self.rebuild_neighbours()?;
+            lap(&mut t, &mut self.work.timings.grid);
+        }
         self.work.correction_fallbacks = correction_matrices(
             &self.work.neighbours,
+            &mut self.work.pairs,
+            &self.particles.position,
+            &self.kernel,
             &self.particles.volume,
-            self.kernel.value(0.0),
             &mut self.work.correction[..n_real],
             &mut self.work.laplacian_norm,
             &mut self.work.kernel_sum,
@@ -189,7 +203,9 @@ impl Simulation {
         }
         lap(&mut t, &mut self.work.timings.stress_prep);
         let inputs = MomentumInputs {
-            neighbours: &self.work.neighbours,
+            pairs: &self.work.pairs,
+            position: &self.particles.position,
+            kernel: &self.kernel,
             volume: &self.particles.volume,
             density: &self.particles.density,
             velocity: &self.particles.velocity,
@@ -309,7 +325,8 @@ impl Simulation {
         lap(&mut t, &mut self.work.timings.boundaries);
         // 5. Velocity gradient from v^{n+1/2} at x^n.
         velocity_gradient(
-            &self.work.neighbours,
+            &self.work.pairs,
+            &self.particles.position,
             &self.particles.volume,
             &self.work.correction,
             &self.particles.velocity_half,
@@ -383,7 +400,6 @@ impl Simulation {
         // 9. Drift.
         {
             let p = &mut self.particles;
-            let periodic = self.periodic;
             p.position[..n_real]
                 .par_iter_mut()
                 .zip(p.displacement[..n_real].par_iter_mut())
@@ -392,19 +408,11 @@ impl Simulation {
                 .for_each(|((x, u), vh)| {
                     *x += *vh * dt;
                     *u += *vh * dt;
-                    if let Some(per) = periodic {
-                        x.x = per.wrap(x.x);
-                    }
                 });
         }
         let mid = stage_time + 0.5 * dt;
         for b in &mut self.boundaries {
             b.advance(&mut self.particles, mid, dt);
-        }
-        if let Some(per) = self.periodic {
-            for x in &mut self.particles.position[n_real..] {
-                x.x = per.wrap(x.x);
-            }
         }
         self.time += dt;
         self.step += 1;

@@ -41,7 +41,7 @@ impl Simulation {
         let (mut sv0, mut sat_w) = (0.0, 0.0);
         self.work
             .grid
-            .for_each_within(point, self.kernel.support(), |j, _, r| {
+            .for_each_within(&p.position, point, self.kernel.support(), |j, _, r| {
                 if j >= p.n_real {
                     return;
                 }

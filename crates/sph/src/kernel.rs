@@ -82,6 +82,45 @@ impl CubicSpline {
         (self.alpha * w, xij * (self.alpha * dwdq * self.inv_h / r))
     }
 
+    /// `(dW/dr) / r`, so that `∇_i W_ij = x_ij · gradient_factor(r)` (m⁻⁴); one branch and
+    /// one division.
+    #[inline]
+    pub fn gradient_factor(&self, r: f64) -> f64 {
+        let q = r * self.inv_h;
+        let a = self.alpha * self.inv_h * self.inv_h;
+        if q < 1.0 {
+            // (−3q + 9/4 q²) / q, without dividing by q.
+            a * (-3.0 + 2.25 * q)
+        } else if q < 2.0 {
+            let t = 2.0 - q;
+            -a * 0.75 * t * t / q
+        } else {
+            0.0
+        }
+    }
+
+    /// `(dW/dr)/r` and `W(r)` together for `0 < r < 2h` (one branch, shared powers of q).
+    #[inline]
+    pub fn factor_and_value(&self, r: f64) -> (f64, f64) {
+        // Both branches are evaluated and one is selected: the choice depends on the pair
+        // order and would otherwise be a frequently mispredicted branch.
+        let q = r * self.inv_h;
+        let a = self.alpha * self.inv_h * self.inv_h;
+        let q2 = q * q;
+        let inner = (
+            a * (-3.0 + 2.25 * q),
+            self.alpha * (1.0 - 1.5 * q2 + 0.75 * q2 * q),
+        );
+        let t = (2.0 - q).max(0.0);
+        let t2 = t * t;
+        let outer = (-a * 0.75 * t2 / q, self.alpha * 0.25 * t2 * t);
+        let inside = q < 1.0;
+        (
+            if inside { inner.0 } else { outer.0 },
+            if inside { inner.1 } else { outer.1 },
+        )
+    }
+
     /// Gradient with respect to `x_i` of `W(|x_i − x_j|)`, given `xij = x_i − x_j` and
     /// `r = |xij| > 0`.
     #[inline]
@@ -167,6 +206,7 @@ mod tests {
             let (w, g) = k.value_and_gradient(x, r);
             assert!((w - k.value(r)).abs() < 1e-14);
             assert!((g - k.gradient(x, r)).norm() < 1e-12);
+            assert!((x * k.gradient_factor(r) - k.gradient(x, r)).norm() < 1e-12);
         }
     }
 

@@ -9,7 +9,7 @@
 //! damping of the geostatic stage (theory.md 7.1; zero when shaking); `f_i` an external load
 //! lumped on the particle.
 
-use crate::neighbours::NeighbourList;
+use crate::neighbours::PairList;
 use crate::stabilisation::{ArtificialStressKernel, StabilisationParams, artificial_viscosity};
 use geosph_core::vec2::Mat2;
 use geosph_core::{Sym3, Vec2};
@@ -17,8 +17,12 @@ use rayon::prelude::*;
 
 /// Read-only inputs of the momentum equation (all particles, real and boundary).
 pub struct MomentumInputs<'a> {
-    /// Neighbour lists of the real particles.
-    pub neighbours: &'a NeighbourList,
+    /// Pairs of the real particles at this step.
+    pub pairs: &'a PairList,
+    /// Positions (all particles), m.
+    pub position: &'a [Vec2],
+    /// Kernel.
+    pub kernel: &'a crate::kernel::CubicSpline,
     /// Volumes, m².
     pub volume: &'a [f64],
     /// Densities, kg/m³.
@@ -79,7 +83,7 @@ pub fn accelerations(inp: &MomentumInputs<'_>, out: &mut [Vec2]) {
             let vi = inp.velocity[i];
             let mut stress_part = Vec2::ZERO;
             let mut stab_part = Vec2::ZERO;
-            for p in inp.neighbours.of(i) {
+            for p in inp.pairs.of(i, inp.position) {
                 let j = p.j as usize;
                 let vj = inp.volume[j];
                 let g = p.grad;
@@ -99,7 +103,7 @@ pub fn accelerations(inp: &MomentumInputs<'_>, out: &mut [Vec2]) {
                 if use_as {
                     let rj = inp.artificial_stress[j];
                     if ri_active || rj != Sym3::ZERO {
-                        let f = inp.as_kernel.factor(p.w);
+                        let f = inp.as_kernel.factor(inp.kernel.value(p.xij.norm()));
                         c += in_plane_times(&(ri + rj), g) * f;
                     }
                 }

@@ -5,9 +5,14 @@
 //! periodic sides, cells wrap around in x and each candidate is tested at its image shifts
 //! `−W, 0, +W`, so a narrow column correctly sees several images of the same particle.
 //!
-//! The list stores, for each real particle `i`, its pairs with the geometric quantities every
-//! pass needs (`x_ij`, `W`, `∇_i W_ij`), computed once per step. The pair order is fixed by
-//! the cell traversal and the particle index, never by the thread schedule.
+//! The neighbour lists are Verlet lists: each real particle keeps the indices (and periodic
+//! image) of the particles within `2h + skin` of it when the list was built, and every pass
+//! computes the pair geometry (`x_ij`, `r`, `∇_i W_ij`) from the current positions, skipping
+//! candidates beyond `2h`. The lists are rebuilt only when some particle has moved more than
+//! half the skin since the last build, so the cell binning and the candidate search run once
+//! every few hundred steps instead of every step, and the lists take 4 bytes per candidate.
+//! The pair order is fixed by the cell traversal and the particle index, never by the thread
+//! schedule.
 
 use crate::kernel::CubicSpline;
 use geosph_core::Vec2;
@@ -51,15 +56,16 @@ pub struct CellGrid {
     fill: Vec<u32>,
 }
 
-/// A neighbour pair seen from particle `i`.
+/// A neighbour pair seen from particle `i` at the current step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pair {
     /// Index of the neighbour `j`.
     pub j: u32,
     /// `x_i − x_j` including any periodic shift, m.
     pub xij: Vec2,
-    /// Kernel value `W_ij`, m⁻².
-    pub w: f64,
+    /// `(dW/dr)/r` of the pair (< 0), m⁻⁴: `∇_i W_ij = x_ij · factor`, and the Laplacian
+    /// weight of theory.md eq. 6 is `F_ij = −factor`.
+    pub factor: f64,
     /// Uncorrected kernel gradient `∇_i W_ij`, m⁻³.
     pub grad: Vec2,
 }
@@ -174,12 +180,12 @@ impl CellGrid {
         cy * self.nx + cx
     }
 
-    /// Calls `f(j, x_j)` for every particle `j` that may lie within one cell of `p`, once per
-    /// periodic image (with `x_j` shifted by the period). Candidates still have to be
+    /// Calls `f(j, shift, x_j)` for every particle `j` that may lie within one cell of `p`,
+    /// once per periodic image (`shift` in x, and `x_j` its binned position shifted by it). Candidates still have to be
     /// distance-tested by the caller. The three cells of a row are contiguous in the sorted
     /// arrays, so each row is one slice.
     #[inline]
-    pub fn for_each_candidate(&self, p: Vec2, mut f: impl FnMut(usize, Vec2)) {
+    pub fn for_each_candidate(&self, p: Vec2, mut f: impl FnMut(usize, f64, Vec2)) {
         let (cx, cy) = self.cell_coords(p);
         let nx = self.nx as isize;
         // Column ranges [a, b] (inclusive) within one row, with the x shift of their images.
@@ -232,17 +238,25 @@ impl CellGrid {
                 let hi = self.cell_start[row + b as usize + 1] as usize;
                 for k in lo..hi {
                     let q = self.sorted_pos[k];
-                    f(self.sorted[k] as usize, Vec2::new(q.x + s, q.y));
+                    f(self.sorted[k] as usize, s, Vec2::new(q.x + s, q.y));
                 }
             }
         }
     }
 
-    /// Calls `f(j, x_p − x_j, r)` for every particle within `radius` (≤ the cell size) of `p`.
-    pub fn for_each_within(&self, p: Vec2, radius: f64, mut f: impl FnMut(usize, Vec2, f64)) {
+    /// Calls `f(j, x_p − x_j, r)` for every particle within `radius` of `p`, measured with the
+    /// current `positions` (which may have moved since the binning by less than the cell size
+    /// minus `radius`).
+    pub fn for_each_within(
+        &self,
+        positions: &[Vec2],
+        p: Vec2,
+        radius: f64,
+        mut f: impl FnMut(usize, Vec2, f64),
+    ) {
         let r2max = radius * radius;
-        self.for_each_candidate(p, |j, xj| {
-            let d = p - xj;
+        self.for_each_candidate(p, |j, s, _| {
+            let d = p - Vec2::new(positions[j].x + s, positions[j].y);
             let r2 = d.norm2();
             if r2 < r2max {
                 f(j, d, r2.sqrt());
@@ -251,25 +265,102 @@ impl CellGrid {
     }
 }
 
-/// Neighbour lists of the real particles with per-pair kernel data, stored in fixed-size
-/// chunks of particles (each chunk built by one task and never copied afterwards).
+/// Skin of the Verlet lists as a fraction of h: candidates are kept within 2h + skin and the
+/// lists are rebuilt once a particle has moved half the skin. 0.15 h costs about 13 % more
+/// candidates per pass than the exact 2h lists.
+pub const SKIN_RATIO: f64 = 0.15;
+
+/// Bits of a list entry that hold the particle index; the two top bits hold its periodic image.
+const INDEX_MASK: u32 = (1 << 30) - 1;
+const SHIFT_PLUS: u32 = 1 << 30;
+const SHIFT_MINUS: u32 = 2 << 30;
+
+/// Verlet neighbour lists of the real particles, stored in fixed-size chunks of particles (each
+/// chunk built by one task and never copied afterwards).
 #[derive(Debug, Clone, Default)]
 pub struct NeighbourList {
     n: usize,
-    chunks: Vec<Vec<Pair>>,
-    /// Per chunk: local offsets into its pairs, one more entry than particles in the chunk.
+    chunks: Vec<Vec<u32>>,
+    /// Per chunk: local offsets into its entries, one more entry than particles in the chunk.
     offsets: Vec<Vec<u32>>,
+    /// Positions of all particles when the lists were built.
+    reference: Vec<Vec2>,
+    /// Extra search distance beyond 2h, m.
+    skin: f64,
+    /// Periodic width (0 when not periodic), m.
+    width: f64,
+    /// Number of builds so far.
+    builds: u64,
 }
 
 const CHUNK: usize = 256;
 
-impl NeighbourList {
-    /// Pairs of particle `i`.
+/// The pairs of one particle, computed from the current positions.
+pub struct Pairs<'a> {
+    entries: std::slice::Iter<'a, u32>,
+    positions: &'a [Vec2],
+    xi: Vec2,
+    width: f64,
+    support2: f64,
+    kernel: &'a CubicSpline,
+}
+
+impl Iterator for Pairs<'_> {
+    type Item = Pair;
+
     #[inline]
-    pub fn of(&self, i: usize) -> &[Pair] {
+    fn next(&mut self) -> Option<Pair> {
+        for &e in self.entries.by_ref() {
+            let j = (e & INDEX_MASK) as usize;
+            let mut xj = self.positions[j];
+            if e & SHIFT_PLUS != 0 {
+                xj.x += self.width;
+            } else if e & SHIFT_MINUS != 0 {
+                xj.x -= self.width;
+            }
+            let xij = self.xi - xj;
+            let r2 = xij.norm2();
+            if r2 < self.support2 && r2 > 0.0 {
+                let factor = self.kernel.gradient_factor(r2.sqrt());
+                return Some(Pair {
+                    j: j as u32,
+                    xij,
+                    factor,
+                    grad: xij * factor,
+                });
+            }
+        }
+        None
+    }
+}
+
+impl NeighbourList {
+    /// The candidate entries of the chunk-local particle `k` of chunk `c`.
+    #[inline]
+    fn entries(&self, i: usize) -> &[u32] {
         let (c, k) = (i / CHUNK, i % CHUNK);
         let off = &self.offsets[c];
         &self.chunks[c][off[k] as usize..off[k + 1] as usize]
+    }
+
+    /// The pairs of particle `i` (within 2h now) from the current `positions`.
+    #[inline]
+    pub fn pairs<'a>(
+        &'a self,
+        i: usize,
+        positions: &'a [Vec2],
+        kernel: &'a CubicSpline,
+    ) -> Pairs<'a> {
+        let (c, k) = (i / CHUNK, i % CHUNK);
+        let off = &self.offsets[c];
+        Pairs {
+            entries: self.chunks[c][off[k] as usize..off[k + 1] as usize].iter(),
+            positions,
+            xi: positions[i],
+            width: self.width,
+            support2: kernel.support() * kernel.support(),
+            kernel,
+        }
     }
 
     /// Number of real particles the list covers.
@@ -282,62 +373,284 @@ impl NeighbourList {
         self.n == 0
     }
 
-    /// Bytes held by the lists.
-    pub fn bytes(&self) -> usize {
-        self.chunks
-            .iter()
-            .map(|c| c.capacity() * std::mem::size_of::<Pair>())
-            .sum::<usize>()
-            + self.offsets.iter().map(|o| o.capacity() * 4).sum::<usize>()
+    /// Number of list builds since the start.
+    pub fn builds(&self) -> u64 {
+        self.builds
     }
 
-    /// Total number of pairs.
+    /// Bytes held by the lists.
+    pub fn bytes(&self) -> usize {
+        self.chunks.iter().map(|c| c.capacity() * 4).sum::<usize>()
+            + self.offsets.iter().map(|o| o.capacity() * 4).sum::<usize>()
+            + self.reference.capacity() * std::mem::size_of::<Vec2>()
+    }
+
+    /// Total number of candidate entries (pairs within 2h + skin at the last build).
     pub fn pair_count(&self) -> usize {
         self.chunks.iter().map(|c| c.len()).sum()
     }
 
-    /// Rebuilds the lists of particles `0..n_real` against all `positions`.
+    /// True when the lists must be rebuilt: never built, a different particle count, or some
+    /// particle moved more than half the skin since the last build (two particles approaching
+    /// each other then close at most the skin).
+    pub fn needs_rebuild(&self, positions: &[Vec2]) -> bool {
+        if self.builds == 0 || positions.len() != self.reference.len() {
+            return true;
+        }
+        let limit2 = 0.25 * self.skin * self.skin;
+        positions
+            .par_iter()
+            .with_min_len(crate::PAR_MIN_LEN)
+            .zip(self.reference.par_iter())
+            .any(|(x, x0)| (*x - *x0).norm2() > limit2)
+    }
+
+    /// Rebuilds the lists of particles `0..n_real` against all `positions` (binned in `grid`
+    /// with cells of at least `2h + skin`).
     pub fn build(
         &mut self,
         grid: &CellGrid,
         positions: &[Vec2],
         n_real: usize,
         kernel: &CubicSpline,
+        skin: f64,
+        periodic: Option<PeriodicX>,
     ) {
         let nchunks = n_real.div_ceil(CHUNK);
         self.n = n_real;
+        self.skin = skin;
+        self.width = periodic.map_or(0.0, |p| p.width);
+        self.builds += 1;
+        self.reference.clear();
+        self.reference.extend_from_slice(positions);
         self.chunks.resize_with(nchunks, Vec::new);
         self.offsets.resize_with(nchunks, Vec::new);
-        let support2 = kernel.support() * kernel.support();
+        let radius = kernel.support() + skin;
+        let radius2 = radius * radius;
+        let width = self.width;
         self.chunks
             .par_iter_mut()
             .zip(self.offsets.par_iter_mut())
             .enumerate()
-            .for_each(|(c, (pairs, offsets))| {
-                pairs.clear();
+            .for_each(|(c, (entries, offsets))| {
+                entries.clear();
                 offsets.clear();
                 offsets.push(0);
                 let end = ((c + 1) * CHUNK).min(n_real);
                 for &xi in &positions[c * CHUNK..end] {
-                    grid.for_each_candidate(xi, |j, xj| {
-                        let xij = xi - xj;
-                        let r2 = xij.norm2();
-                        if r2 < support2 && r2 > 0.0 {
-                            let r = r2.sqrt();
-                            let (w, grad) = kernel.value_and_gradient(xij, r);
-                            pairs.push(Pair {
-                                j: j as u32,
-                                xij,
-                                w,
-                                grad,
-                            });
+                    grid.for_each_candidate(xi, |j, s, xj| {
+                        let r2 = (xi - xj).norm2();
+                        if r2 < radius2 && r2 > 0.0 {
+                            let code = if s == 0.0 {
+                                0
+                            } else if (s - width).abs() < (s + width).abs() {
+                                SHIFT_PLUS
+                            } else {
+                                SHIFT_MINUS
+                            };
+                            entries.push(j as u32 | code);
                         }
                     });
-                    offsets.push(pairs.len() as u32);
+                    offsets.push(entries.len() as u32);
                 }
             });
     }
 }
+
+/// The pairs of the current step (within 2h), built once per step from the Verlet lists by
+/// the correction pass and read by every later pass: an entry (the neighbour index with its
+/// periodic image) and the kernel factor `(dW/dr)/r` per pair, 12 bytes. The pair vector
+/// `x_ij` is recomputed from the positions where needed (a subtraction), so the gradient keeps
+/// full precision.
+#[derive(Debug, Clone, Default)]
+pub struct PairList {
+    codes: Vec<Vec<u32>>,
+    factors: Vec<Vec<f64>>,
+    offsets: Vec<Vec<u32>>,
+    width: f64,
+}
+
+/// The pairs of one particle from a [`PairList`].
+pub struct StepPairs<'a> {
+    codes: std::slice::Iter<'a, u32>,
+    factors: std::slice::Iter<'a, f64>,
+    positions: &'a [Vec2],
+    xi: Vec2,
+    width: f64,
+    particle: usize,
+}
+
+impl Iterator for StepPairs<'_> {
+    type Item = Pair;
+
+    #[inline]
+    fn next(&mut self) -> Option<Pair> {
+        let (&e, &factor) = (self.codes.next()?, self.factors.next()?);
+        let j = (e & INDEX_MASK) as usize;
+        let mut xj = self.positions[j];
+        if e & SHIFT_PLUS != 0 {
+            xj.x += self.width;
+        } else if e & SHIFT_MINUS != 0 {
+            xj.x -= self.width;
+        }
+        let xij = self.xi - xj;
+        Some(Pair {
+            j: j as u32,
+            xij,
+            factor,
+            grad: xij * factor,
+        })
+    }
+}
+
+impl StepPairs<'_> {
+    /// Index of the particle whose pairs these are.
+    #[inline]
+    pub fn particle(&self) -> usize {
+        self.particle
+    }
+}
+
+impl PairList {
+    /// The pairs of particle `i` at the current positions.
+    #[inline]
+    pub fn of<'a>(&'a self, i: usize, positions: &'a [Vec2]) -> StepPairs<'a> {
+        let (c, k) = (i / CHUNK, i % CHUNK);
+        let off = &self.offsets[c];
+        let (a, b) = (off[k] as usize, off[k + 1] as usize);
+        StepPairs {
+            codes: self.codes[c][a..b].iter(),
+            factors: self.factors[c][a..b].iter(),
+            positions,
+            xi: positions[i],
+            width: self.width,
+            particle: i,
+        }
+    }
+
+    /// Number of pairs.
+    pub fn len(&self) -> usize {
+        self.codes.iter().map(|c| c.len()).sum()
+    }
+
+    /// True when there is no pair.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Bytes held.
+    pub fn bytes(&self) -> usize {
+        self.codes.iter().map(|c| c.capacity() * 4).sum::<usize>()
+            + self.factors.iter().map(|c| c.capacity() * 8).sum::<usize>()
+            + self.offsets.iter().map(|c| c.capacity() * 4).sum::<usize>()
+    }
+
+    /// Rebuilds the pairs from the Verlet `candidates` at the current `positions`, chunk by
+    /// chunk in parallel (each chunk's vectors are reused from step to step).
+    pub fn build(&mut self, candidates: &NeighbourList, positions: &[Vec2], kernel: &CubicSpline) {
+        let chunks = candidates.n.div_ceil(CHUNK);
+        self.build_with(
+            candidates,
+            positions,
+            kernel,
+            rayon::iter::repeat_n((), chunks),
+            |_, _, _, _| {},
+        );
+    }
+
+    /// Rebuilds the pairs like [`PairList::build`] and, in the same pass, calls
+    /// `per_particle(out, k, pairs, values)` for the `k`-th particle of each chunk of
+    /// [`PAIR_CHUNK`] particles, with its pairs and the kernel values `W_ij` in the same
+    /// order; `outputs` yields one item per chunk (typically zipped `par_chunks_mut` of the
+    /// result arrays), so the fused pass writes its results without a second sweep.
+    pub fn build_with<C: Send>(
+        &mut self,
+        candidates: &NeighbourList,
+        positions: &[Vec2],
+        kernel: &CubicSpline,
+        outputs: impl IndexedParallelIterator<Item = C>,
+        per_particle: impl Fn(&mut C, usize, StepPairs<'_>, &[f64]) + Sync,
+    ) {
+        let n = candidates.n;
+        let nchunks = n.div_ceil(CHUNK);
+        assert_eq!(
+            outputs.len(),
+            nchunks,
+            "one output item per chunk of particles"
+        );
+        self.width = candidates.width;
+        self.codes.resize_with(nchunks, Vec::new);
+        self.factors.resize_with(nchunks, Vec::new);
+        self.offsets.resize_with(nchunks, Vec::new);
+        let support2 = kernel.support() * kernel.support();
+        let width = self.width;
+        self.codes
+            .par_iter_mut()
+            .zip(self.factors.par_iter_mut())
+            .zip(self.offsets.par_iter_mut())
+            .zip(outputs)
+            .enumerate()
+            .for_each_init(
+                Vec::new,
+                |values, (c, (((codes, factors), offsets), mut out))| {
+                    // Branch-free compaction: every candidate is written at the end of the kept
+                    // pairs and the length advances only for pairs within the support, so the
+                    // buffers are sized for all candidates of the chunk and truncated after.
+                    let total = candidates.offsets[c].last().copied().unwrap_or(0) as usize;
+                    codes.resize(total, 0);
+                    factors.resize(total, 0.0);
+                    values.resize(CHUNK_MAX_CANDIDATES.max(total), 0.0);
+                    offsets.clear();
+                    offsets.push(0);
+                    let mut len = 0usize;
+                    for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                        let xi = positions[i];
+                        let start = len;
+                        for &e in candidates.entries(i) {
+                            let j = (e & INDEX_MASK) as usize;
+                            let xj = positions[j];
+                            let shift = if e & SHIFT_PLUS != 0 {
+                                width
+                            } else if e & SHIFT_MINUS != 0 {
+                                -width
+                            } else {
+                                0.0
+                            };
+                            // Same rounding as `StepPairs`: shift x_j, then subtract.
+                            let d = xi - Vec2::new(xj.x + shift, xj.y);
+                            let r2 = d.norm2();
+                            let keep = r2 < support2 && r2 > 0.0;
+                            // Outside the support the value is computed at a harmless radius.
+                            let r = if keep { r2.sqrt() } else { kernel.h() };
+                            let (factor, w) = kernel.factor_and_value(r);
+                            codes[len] = e;
+                            factors[len] = factor;
+                            values[len - start] = w;
+                            len += keep as usize;
+                        }
+                        offsets.push(len as u32);
+                        let pairs = StepPairs {
+                            codes: codes[start..len].iter(),
+                            factors: factors[start..len].iter(),
+                            positions,
+                            xi,
+                            width,
+                            particle: i,
+                        };
+                        per_particle(&mut out, i - c * CHUNK, pairs, &values[..len - start]);
+                    }
+                    codes.truncate(len);
+                    factors.truncate(len);
+                },
+            );
+    }
+}
+
+/// Scratch size for the kernel values of one particle's candidates.
+const CHUNK_MAX_CANDIDATES: usize = 256;
+
+/// Number of particles per chunk of the pair lists (the unit of parallel work).
+pub const PAIR_CHUNK: usize = CHUNK;
 
 #[cfg(test)]
 mod tests {
@@ -377,14 +690,27 @@ mod tests {
         periodic: Option<PeriodicX>,
     ) -> Result<(), TestCaseError> {
         let kernel = CubicSpline::new(h);
+        // Lists built with a skin, then the particles moved by less than half of it: the pairs
+        // computed from the moved positions must still be exactly those within 2h.
+        let skin = 0.3 * h;
         let mut grid = CellGrid::default();
-        grid.build(&positions, kernel.support(), periodic).unwrap();
+        grid.build(&positions, kernel.support() + skin, periodic)
+            .unwrap();
         let mut list = NeighbourList::default();
-        list.build(&grid, &positions, positions.len(), &kernel);
+        list.build(&grid, &positions, positions.len(), &kernel, skin, periodic);
+        let moved: Vec<Vec2> = positions
+            .iter()
+            .enumerate()
+            .map(|(k, p)| {
+                let a = k as f64 * 2.399_963;
+                *p + Vec2::new(a.cos(), a.sin()) * (0.49 * skin)
+            })
+            .collect();
+        assert!(!list.needs_rebuild(&moved));
+        let positions = moved;
         for i in 0..positions.len() {
             let mut got: Vec<(usize, i64)> = list
-                .of(i)
-                .iter()
+                .pairs(i, &positions, &kernel)
                 .map(|p| {
                     let shift = positions[i].x - p.xij.x - positions[p.j as usize].x;
                     (p.j as usize, (shift * 1e6).round() as i64)

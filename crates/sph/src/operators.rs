@@ -4,62 +4,77 @@
 //! Every operator is a gather: particle `i` sums over its own pairs and writes only its own
 //! entry, so the result is independent of the number of threads.
 
-use crate::neighbours::NeighbourList;
+use crate::kernel::CubicSpline;
+use crate::neighbours::{NeighbourList, PAIR_CHUNK, PairList};
 use geosph_core::vec2::Mat2;
 use geosph_core::{Sym3, Vec2};
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Below this `|det L⁻¹|` a particle's neighbourhood is too sparse or one-sided to invert the
 /// correction matrix; it falls back to `L = I` (theory.md 1.5, safeguard).
 pub const CORRECTION_DET_MIN: f64 = 0.1;
 
-/// Computes, for each real particle, the correction matrix
+/// Rebuilds the step's `pairs` from the Verlet `candidates` and computes, in the same pass, for
+/// each real particle the correction matrix
 /// `L_i = [Σ_j V_j ∇_i W_ij ⊗ (x_j − x_i)]⁻¹` (theory.md eq. 5, the seed's typo fixed), the
 /// Laplacian normalisation `K_i = ½ Σ_j V_j x_ji · ∇_i W_ij` (eq. 7) and the Shepard sum
-/// `Σ_j V_j W_ij` including the particle itself (`self_weight` = W(0)): about 1 inside the
+/// `Σ_j V_j W_ij` including the particle itself: about 1 inside the
 /// material and 0.6 on a free surface. Returns how many particles fell back to `L = I`.
+#[allow(clippy::too_many_arguments)]
 pub fn correction_matrices(
-    list: &NeighbourList,
+    candidates: &NeighbourList,
+    pairs: &mut PairList,
+    positions: &[Vec2],
+    kernel: &CubicSpline,
     volume: &[f64],
-    self_weight: f64,
     correction: &mut [Mat2],
     laplacian_norm: &mut [f64],
     kernel_sum: &mut [f64],
 ) -> usize {
-    correction
-        .par_iter_mut()
-        .zip(laplacian_norm.par_iter_mut())
-        .zip(kernel_sum.par_iter_mut())
-        .with_min_len(crate::PAR_MIN_LEN)
-        .enumerate()
-        .map(|(i, ((l, k), ks))| {
+    let n = candidates.len();
+    let fallbacks = AtomicUsize::new(0);
+    let w0 = kernel.value(0.0);
+    let outputs = correction[..n]
+        .par_chunks_mut(PAIR_CHUNK)
+        .zip(laplacian_norm[..n].par_chunks_mut(PAIR_CHUNK))
+        .zip(kernel_sum[..n].par_chunks_mut(PAIR_CHUNK));
+    pairs.build_with(
+        candidates,
+        positions,
+        kernel,
+        outputs,
+        |out, k, pairs, values| {
+            let ((l, kn), ks) = out;
+            let i = pairs.particle();
             let mut m = Mat2::ZERO;
             let mut kk = 0.0;
-            let mut sum = volume[i] * self_weight;
-            for p in list.of(i) {
+            let mut sum = volume[i] * w0;
+            for (p, &w) in pairs.zip(values) {
                 let vj = volume[p.j as usize];
                 // x_j − x_i = −x_ij.
                 let xji = -p.xij;
                 m.add_outer(p.grad, xji, vj);
                 kk += vj * xji.dot(p.grad);
-                sum += vj * p.w;
+                sum += vj * w;
             }
-            *k = 0.5 * kk;
-            *ks = sum;
-            if m.det().abs() < CORRECTION_DET_MIN {
-                *l = Mat2::IDENTITY;
-                1
+            kn[k] = 0.5 * kk;
+            ks[k] = sum;
+            l[k] = if m.det().abs() < CORRECTION_DET_MIN {
+                fallbacks.fetch_add(1, Ordering::Relaxed);
+                Mat2::IDENTITY
             } else {
-                *l = m.inverse().unwrap_or(Mat2::IDENTITY);
-                0
-            }
-        })
-        .sum()
+                m.inverse().unwrap_or(Mat2::IDENTITY)
+            };
+        },
+    );
+    fallbacks.into_inner()
 }
 
 /// Corrected gradient of a scalar field, `∇f_i = Σ_j V_j (f_j − f_i) L_i ∇_i W_ij` (eq. 4).
 pub fn scalar_gradient(
-    list: &NeighbourList,
+    pairs: &PairList,
+    positions: &[Vec2],
     volume: &[f64],
     correction: &[Mat2],
     field: &[f64],
@@ -70,7 +85,7 @@ pub fn scalar_gradient(
         .enumerate()
         .for_each(|(i, g)| {
             let mut s = Vec2::ZERO;
-            for p in list.of(i) {
+            for p in pairs.of(i, positions) {
                 let j = p.j as usize;
                 s += p.grad * (volume[j] * (field[j] - field[i]));
             }
@@ -95,7 +110,8 @@ pub struct Kinematics {
 /// `(∂v^α/∂x^β)_i = Σ_j V_j (v_j^α − v_i^α) (L_i ∇_i W_ij)^β` (eq. 10), and the porosity rate
 /// of eq. 20 with the solid fractions `1 − porosity`.
 pub fn velocity_gradient(
-    list: &NeighbourList,
+    pairs: &PairList,
+    positions: &[Vec2],
     volume: &[f64],
     correction: &[Mat2],
     velocity: &[Vec2],
@@ -111,7 +127,7 @@ pub fn velocity_gradient(
             // G^{αβ} = Σ V_j (v_j − v_i)^α ∇W^γ, then ∇v = G Lᵀ: (∇v)^{αβ} = G^{αγ} L^{βγ}.
             let mut g = Mat2::ZERO;
             let mut gs = Mat2::ZERO;
-            for p in list.of(i) {
+            for p in pairs.of(i, positions) {
                 let j = p.j as usize;
                 let dv = velocity[j] - vi;
                 g.add_outer(dv, p.grad, volume[j]);
@@ -172,17 +188,19 @@ mod tests {
             let mut grid = CellGrid::default();
             grid.build(&pos, kernel.support(), None).unwrap();
             let mut list = NeighbourList::default();
-            list.build(&grid, &pos, pos.len(), &kernel);
+            list.build(&grid, &pos, pos.len(), &kernel, 0.0, None);
+            let mut pairs = PairList::default();
             let vol = vec![dx * dx; pos.len()];
             let mut l = vec![Mat2::IDENTITY; pos.len()];
             let mut k = vec![0.0; pos.len()];
             let mut ks = vec![0.0; pos.len()];
-            let w0 = kernel.value(0.0);
-            let fallbacks = correction_matrices(&list, &vol, w0, &mut l, &mut k, &mut ks);
+            let fallbacks = correction_matrices(
+                &list, &mut pairs, &pos, &kernel, &vol, &mut l, &mut k, &mut ks,
+            );
             assert_eq!(fallbacks, 0);
             let f: Vec<f64> = pos.iter().map(|p| 3.0 * p.x - 7.5 * p.y + 2.0).collect();
             let mut g = vec![Vec2::ZERO; pos.len()];
-            scalar_gradient(&list, &vol, &l, &f, &mut g);
+            scalar_gradient(&pairs, &pos, &vol, &l, &f, &mut g);
             for gi in &g {
                 assert!(
                     (gi.x - 3.0).abs() < 1e-11 && (gi.y + 7.5).abs() < 1e-11,
@@ -195,7 +213,7 @@ mod tests {
                 .map(|p| Vec2::new(0.1 * p.x + 0.4 * p.y, -0.2 * p.x + 0.3 * p.y))
                 .collect();
             let mut kin = vec![Kinematics::default(); pos.len()];
-            velocity_gradient(&list, &vol, &l, &v, &vec![0.0; pos.len()], &mut kin);
+            velocity_gradient(&pairs, &pos, &vol, &l, &v, &vec![0.0; pos.len()], &mut kin);
             for kk in &kin {
                 assert!((kk.strain_rate.xx - 0.1).abs() < 1e-12);
                 assert!((kk.strain_rate.yy - 0.3).abs() < 1e-12);
@@ -214,12 +232,15 @@ mod tests {
         let mut grid = CellGrid::default();
         grid.build(&pos, kernel.support(), None).unwrap();
         let mut list = NeighbourList::default();
-        list.build(&grid, &pos, pos.len(), &kernel);
+        list.build(&grid, &pos, pos.len(), &kernel, 0.0, None);
+        let mut pairs = PairList::default();
         let vol = vec![dx * dx; pos.len()];
         let mut l = vec![Mat2::IDENTITY; pos.len()];
         let mut k = vec![0.0; pos.len()];
         let mut ks = vec![0.0; pos.len()];
-        correction_matrices(&list, &vol, kernel.value(0.0), &mut l, &mut k, &mut ks);
+        correction_matrices(
+            &list, &mut pairs, &pos, &kernel, &vol, &mut l, &mut k, &mut ks,
+        );
         let centre = 10 * 20 + 10;
         // Shepard sum: ≈ 1 inside, clearly lower on the free edge of the block.
         assert!((ks[centre] - 1.0).abs() < 0.01, "{}", ks[centre]);

@@ -14,7 +14,7 @@
 //! boundaries) take the ghost head `h_j = h_i` (theory.md 2.8): no flow across the pair, while
 //! they still count in `K_i`, `L_i` and the correction sum.
 
-use crate::neighbours::NeighbourList;
+use crate::neighbours::PairList;
 use crate::particles::Hydraulic;
 use geosph_core::Vec2;
 use geosph_core::vec2::Mat2;
@@ -22,8 +22,8 @@ use rayon::prelude::*;
 
 /// Read-only inputs of the pore-pressure rate.
 pub struct PorePressureInputs<'a> {
-    /// Neighbour lists of the real particles.
-    pub neighbours: &'a NeighbourList,
+    /// Pairs of the real particles at this step.
+    pub pairs: &'a PairList,
     /// Volumes, m².
     pub volume: &'a [f64],
     /// Positions (elevation = y), m.
@@ -76,7 +76,7 @@ pub fn rates(inp: &PorePressureInputs<'_>, out: &mut [f64]) {
             let mut corr = Vec2::ZERO;
             // Σ V_j k̄ (a_j − a_i) ⊗ ∇_iW, contracted with L_i at the end.
             let mut inertial = Mat2::ZERO;
-            for p in inp.neighbours.of(i) {
+            for p in inp.pairs.of(i, inp.position) {
                 let j = p.j as usize;
                 let vj = inp.volume[j];
                 let (head_j, kbar, flowing) = match inp.hydraulic[j] {
@@ -97,8 +97,9 @@ pub fn rates(inp: &PorePressureInputs<'_>, out: &mut [f64]) {
                 };
                 let dh = head_j - head_i;
                 // x_ji = −x_ij; F_ij = x_ji·∇_iW / |x_ji|² (> 0).
+                // F_ij = −(dW/dr)/r exactly.
                 let xji = -p.xij;
-                let f = xji.dot(p.grad) / p.xij.norm2();
+                let f = -p.factor;
                 grad += p.grad * (vj * dh);
                 pair_sum += vj * kbar * dh * f;
                 corr += xji * (vj * f);
@@ -144,7 +145,7 @@ impl crate::simulation::Simulation {
         if !hold {
             let divergence: Vec<f64> = self.work.kinematics.iter().map(|k| k.divergence).collect();
             let inputs = PorePressureInputs {
-                neighbours: &self.work.neighbours,
+                pairs: &self.work.pairs,
                 volume: &self.particles.volume,
                 position: &self.particles.position,
                 pore_pressure: &self.particles.pore_pressure,

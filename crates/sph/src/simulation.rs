@@ -7,7 +7,7 @@ use crate::boundary::{BoundaryCondition, BoundaryContext};
 use crate::kernel::CubicSpline;
 use crate::lattice::Lattice;
 use crate::material::{Material, Water};
-use crate::neighbours::{CellGrid, NeighbourError, NeighbourList, PeriodicX};
+use crate::neighbours::{CellGrid, NeighbourError, NeighbourList, PairList, PeriodicX};
 use crate::observer::{Observer, ObserverError, StepView};
 use crate::operators::Kinematics;
 use crate::particles::Hydraulic;
@@ -17,6 +17,7 @@ use geosph_core::vec2::Mat2;
 use geosph_core::{Sym3, Vec2};
 use geosph_materials::MaterialError;
 use geosph_motion::{Component, Motion};
+use rayon::prelude::*;
 
 /// How one lateral side or the base of the domain is closed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -189,6 +190,8 @@ pub struct Workspace {
     pub grid: CellGrid,
     /// Neighbour lists at `x^n`.
     pub neighbours: NeighbourList,
+    /// Pairs within 2h at `x^n`, filtered from the Verlet lists once per step.
+    pub pairs: PairList,
     /// Correction matrices `L` (all particles; identity for boundary particles).
     pub correction: Vec<Mat2>,
     /// Laplacian normalisation `K_i` (real particles).
@@ -562,7 +565,7 @@ impl Simulation {
             + w.sound_speed.capacity() * size_of::<f64>()
             + w.acceleration.capacity() * size_of::<Vec2>()
             + p.len() * (size_of::<u32>() + size_of::<Vec2>());
-        p.len() * per_particle + work + w.neighbours.bytes()
+        p.len() * per_particle + work + w.neighbours.bytes() + w.pairs.bytes()
     }
 
     /// Number of real particles of each material.
@@ -675,11 +678,18 @@ impl Simulation {
         loop {
             let stage_time = self.time - start_time;
             // Free-field columns first: the model's sides take their state at t^n.
-            let mut dt_ff = f64::INFINITY;
-            for ff in &mut self.free_field {
-                dt_ff = dt_ff.min(ff.sim.evaluate(stage_time, damping, &stage.stabilisation)?);
-                ff.update_profile();
-            }
+            // The two columns are independent: one task each.
+            let dt_ff = self
+                .free_field
+                .par_iter_mut()
+                .map(|ff| {
+                    let dt = ff.sim.evaluate(stage_time, damping, &stage.stabilisation)?;
+                    ff.update_profile();
+                    Ok(dt)
+                })
+                .collect::<Result<Vec<f64>, SimulationError>>()?
+                .into_iter()
+                .fold(f64::INFINITY, f64::min);
             let dt = self
                 .evaluate(stage_time, damping, &stage.stabilisation)?
                 .min(dt_ff);
@@ -726,10 +736,13 @@ impl Simulation {
             // Do not step past the end of the stage.
             let dt = dt.min(stage.duration - stage_time).max(1e-12 * dt);
             dt_range = (dt_range.0.min(dt), dt_range.1.max(dt));
-            for ff in &mut self.free_field {
-                ff.sim.advance(stage_time, dt, hold_hydrostatic)?;
-                ff.update_half_velocity();
-            }
+            self.free_field
+                .par_iter_mut()
+                .try_for_each(|ff| -> Result<(), SimulationError> {
+                    ff.sim.advance(stage_time, dt, hold_hydrostatic)?;
+                    ff.update_half_velocity();
+                    Ok(())
+                })?;
             self.advance(stage_time, dt, hold_hydrostatic)?;
         }
     }

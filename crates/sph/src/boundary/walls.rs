@@ -120,11 +120,13 @@ impl Wall {
         point: Vec2,
     ) -> Option<usize> {
         let mut best: Option<(f64, usize)> = None;
-        ctx.grid.for_each_within(point, ctx.support, |j, _, r| {
-            if j < particles.n_real && best.is_none_or(|(rb, jb)| r < rb || (r == rb && j < jb)) {
-                best = Some((r, j));
-            }
-        });
+        ctx.grid
+            .for_each_within(&particles.position, point, ctx.support, |j, _, r| {
+                if j < particles.n_real && best.is_none_or(|(rb, jb)| r < rb || (r == rb && j < jb))
+                {
+                    best = Some((r, j));
+                }
+            });
         best.map(|(_, j)| j)
     }
 
