@@ -27,7 +27,9 @@ pub struct TimeStepLimits {
     pub largest_diffusivity: f64,
 }
 use crate::particles::Hydraulic;
-use crate::stabilisation::{ArtificialStressKernel, StabilisationParams, artificial_stress};
+use crate::stabilisation::{
+    ArtificialStressKernel, PlaneTensor, StabilisationParams, artificial_stress,
+};
 use geosph_core::vec2::Mat2;
 use geosph_core::{Sym3, Vec2, sign};
 use rayon::prelude::*;
@@ -167,18 +169,18 @@ impl Simulation {
             let eps = stabilisation.artificial_stress;
             let correction = &self.work.correction;
             self.work
-                .total_stress
+                .artificial_stress
                 .par_iter_mut()
-                .zip(self.work.artificial_stress.par_iter_mut())
+                .zip(self.work.artificial_stress_active.par_iter_mut())
                 .zip(self.work.sound_speed.par_iter_mut())
                 .zip(self.work.stress_correction.par_iter_mut())
                 .with_min_len(crate::PAR_MIN_LEN)
                 .enumerate()
-                .for_each(|(i, (((ts, r), c), sl))| {
+                .for_each(|(i, (((r, active), c), sl))| {
                     let s = p.stress[i] - Sym3::iso(p.pore_pressure[i]);
-                    *ts = s;
                     *sl = stress_times_correction(&s, &correction[i]);
-                    *r = artificial_stress(s, p.density[i], eps);
+                    *r = PlaneTensor::from_sym3(&artificial_stress(s, p.density[i], eps));
+                    *active = !r.is_zero();
                     let m = &materials[p.material[i] as usize];
                     *c = m.p_wave_speed(&p.stress[i], &p.model_state[i], p.density[i]);
                 });
@@ -211,6 +213,7 @@ impl Simulation {
             velocity: &self.particles.velocity,
             stress_correction: &self.work.stress_correction,
             artificial_stress: &self.work.artificial_stress,
+            artificial_stress_active: &self.work.artificial_stress_active,
             sound_speed: &self.work.sound_speed,
             h: self.kernel.h(),
             stabilisation: *stabilisation,

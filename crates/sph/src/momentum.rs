@@ -10,7 +10,7 @@
 //! lumped on the particle.
 
 use crate::neighbours::PairList;
-use crate::stabilisation::{ArtificialStressKernel, StabilisationParams, artificial_viscosity};
+use crate::stabilisation::{ArtificialStressKernel, PlaneTensor, StabilisationParams, Viscosity};
 use geosph_core::vec2::Mat2;
 use geosph_core::{Sym3, Vec2};
 use rayon::prelude::*;
@@ -31,8 +31,10 @@ pub struct MomentumInputs<'a> {
     pub velocity: &'a [Vec2],
     /// Total stress times correction matrix, `σ L` (in-plane, row-major), Pa·(–).
     pub stress_correction: &'a [Mat2],
-    /// Artificial stress R (eq. 24).
-    pub artificial_stress: &'a [Sym3],
+    /// Artificial stress R (eq. 24), in-plane block.
+    pub artificial_stress: &'a [PlaneTensor],
+    /// True where R is not zero (the particle is in tension).
+    pub artificial_stress_active: &'a [bool],
     /// Skeleton P-wave speed of each particle for the viscosity, m/s.
     pub sound_speed: &'a [f64],
     /// Smoothing length, m.
@@ -47,11 +49,6 @@ pub struct MomentumInputs<'a> {
     pub damping: f64,
     /// External forces per unit thickness (surface loads), N/m.
     pub external_force: &'a [Vec2],
-}
-
-#[inline]
-fn in_plane_times(s: &Sym3, u: Vec2) -> Vec2 {
-    Vec2::new(s.xx * u.x + s.xy * u.y, s.xy * u.x + s.yy * u.y)
 }
 
 /// `σ L` for the in-plane block of `sigma`: precomputed once per particle so that each pair
@@ -71,13 +68,14 @@ pub fn stress_times_correction(sigma: &Sym3, l: &Mat2) -> Mat2 {
 /// Writes the acceleration of each real particle into `out` (length `n_real`).
 pub fn accelerations(inp: &MomentumInputs<'_>, out: &mut [Vec2]) {
     let use_as = inp.stabilisation.artificial_stress != 0.0;
+    let viscosity = Viscosity::new(&inp.stabilisation, inp.h);
     out.par_iter_mut()
         .with_min_len(crate::PAR_MIN_LEN)
         .enumerate()
         .for_each(|(i, a)| {
             let ai = inp.stress_correction[i];
             let ri = inp.artificial_stress[i];
-            let ri_active = ri != Sym3::ZERO;
+            let ri_active = inp.artificial_stress_active[i];
             let rho_i = inp.density[i];
             let ci = inp.sound_speed[i];
             let vi = inp.velocity[i];
@@ -91,21 +89,20 @@ pub fn accelerations(inp: &MomentumInputs<'_>, out: &mut [Vec2]) {
                 let f_j = inp.stress_correction[j].mul_vec(g);
                 stress_part += (f_i + f_j) * vj;
                 let rho_j = inp.density[j];
-                let pi_ij = artificial_viscosity(
+                let pi_ij = viscosity.pi(
                     vi - inp.velocity[j],
                     p.xij,
-                    inp.h,
                     0.5 * (ci + inp.sound_speed[j]),
                     0.5 * (rho_i + rho_j),
-                    &inp.stabilisation,
                 );
                 let mut c = g * (-pi_ij);
-                if use_as {
+                // Artificial stress only where one of the two particles is in tension: the
+                // flag array is one byte per particle, so compressive neighbourhoods cost a
+                // load and a well-predicted branch.
+                if use_as && (ri_active || inp.artificial_stress_active[j]) {
                     let rj = inp.artificial_stress[j];
-                    if ri_active || rj != Sym3::ZERO {
-                        let f = inp.as_kernel.factor(inp.kernel.value(p.xij.norm()));
-                        c += in_plane_times(&(ri + rj), g) * f;
-                    }
+                    let f = inp.as_kernel.factor(inp.kernel.value(p.xij.norm()));
+                    c += ri.sum_times(&rj, g) * f;
                 }
                 stab_part += c * (vj * rho_j);
             }

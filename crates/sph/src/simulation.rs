@@ -12,6 +12,7 @@ use crate::observer::{Observer, ObserverError, StepView};
 use crate::operators::Kinematics;
 use crate::particles::Hydraulic;
 use crate::particles::Particles;
+use crate::stabilisation::PlaneTensor;
 use crate::stage::{Stage, StageEnd, StageKind, StageReport};
 use geosph_core::vec2::Mat2;
 use geosph_core::{Sym3, Vec2};
@@ -204,10 +205,10 @@ pub struct Workspace {
     pub pore_pressure_rate: Vec<f64>,
     /// Velocity gradient results (real particles).
     pub kinematics: Vec<Kinematics>,
-    /// Total stress σ' − p_w I (all particles).
-    pub total_stress: Vec<Sym3>,
-    /// Artificial stress R (all particles).
-    pub artificial_stress: Vec<Sym3>,
+    /// Artificial stress R, in-plane block (all particles).
+    pub artificial_stress: Vec<PlaneTensor>,
+    /// True where the artificial stress is not zero (all particles).
+    pub artificial_stress_active: Vec<bool>,
     /// `σ L` per particle for the momentum equation (all particles).
     pub stress_correction: Vec<Mat2>,
     /// Skeleton P-wave speed (all particles), m/s.
@@ -524,8 +525,8 @@ impl Simulation {
             permeability: vec![0.0; n],
             pore_pressure_rate: vec![0.0; n_real],
             kinematics: vec![Kinematics::default(); n_real],
-            total_stress: vec![Sym3::ZERO; n],
-            artificial_stress: vec![Sym3::ZERO; n],
+            artificial_stress: vec![PlaneTensor::default(); n],
+            artificial_stress_active: vec![false; n],
             stress_correction: vec![Mat2::ZERO; n],
             sound_speed: vec![0.0; n],
             acceleration: vec![Vec2::ZERO; n_real],
@@ -561,7 +562,8 @@ impl Simulation {
             + w.stress_correction.capacity() * size_of::<Mat2>()
             + w.laplacian_norm.capacity() * size_of::<f64>()
             + w.kinematics.capacity() * size_of::<Kinematics>()
-            + (w.total_stress.capacity() + w.artificial_stress.capacity()) * size_of::<Sym3>()
+            + w.artificial_stress.capacity() * size_of::<PlaneTensor>()
+            + w.artificial_stress_active.capacity()
             + w.sound_speed.capacity() * size_of::<f64>()
             + w.acceleration.capacity() * size_of::<Vec2>()
             + p.len() * (size_of::<u32>() + size_of::<Vec2>());

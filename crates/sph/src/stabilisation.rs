@@ -62,6 +62,13 @@ pub fn artificial_stress(sigma: Sym3, rho: f64, eps: f64) -> Sym3 {
     if eps == 0.0 {
         return Sym3::ZERO;
     }
+    // Most particles are compressed in every in-plane direction: test the larger principal
+    // stress first (a square root) before the full decomposition (an atan2 and a sincos).
+    let mean = 0.5 * (sigma.xx + sigma.yy);
+    let half_diff = 0.5 * (sigma.xx - sigma.yy);
+    if mean + (half_diff * half_diff + sigma.xy * sigma.xy).sqrt() <= 0.0 {
+        return Sym3::ZERO;
+    }
     let (s1, s2, c, s) = sigma.principal_in_plane();
     if s1 <= 0.0 {
         return Sym3::ZERO;
@@ -72,9 +79,52 @@ pub fn artificial_stress(sigma: Sym3, rho: f64, eps: f64) -> Sym3 {
     Sym3::from_principal_in_plane(r1, r2, c, s)
 }
 
+/// The in-plane block `[xx, xy, yy]` of a symmetric tensor: the artificial stress is stored
+/// this way (24 bytes instead of 48; its zz component is always zero) because the momentum
+/// pass reads it for every pair.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PlaneTensor {
+    /// xx component.
+    pub xx: f64,
+    /// xy component.
+    pub xy: f64,
+    /// yy component.
+    pub yy: f64,
+}
+
+impl PlaneTensor {
+    /// The in-plane block of `s`.
+    #[inline]
+    pub fn from_sym3(s: &Sym3) -> Self {
+        PlaneTensor {
+            xx: s.xx,
+            xy: s.xy,
+            yy: s.yy,
+        }
+    }
+
+    /// True when every component is zero.
+    #[inline]
+    pub fn is_zero(&self) -> bool {
+        self.xx == 0.0 && self.xy == 0.0 && self.yy == 0.0
+    }
+
+    /// `(self + other) u`.
+    #[inline]
+    pub fn sum_times(&self, other: &PlaneTensor, u: Vec2) -> Vec2 {
+        let (xx, xy, yy) = (self.xx + other.xx, self.xy + other.xy, self.yy + other.yy);
+        Vec2::new(xx * u.x + xy * u.y, xy * u.x + yy * u.y)
+    }
+}
+
 /// Monaghan artificial viscosity `Π_ij` (eq. 23) for a pair with relative velocity
 /// `vij = v_i − v_j`, relative position `xij = x_i − x_j`, mean sound speed `c_bar` and mean
 /// density `rho_bar`. Zero for separating pairs.
+///
+/// Evaluated without a branch (separating pairs, `v_ij · x_ij >= 0`, get zero through a
+/// `min`: about half the pairs approach, a branch the processor cannot predict) and over one
+/// division: with `φ = h v·x / D`, `D = r² + 0.01 h²`,
+/// `Π = (−α c̄ φ + β φ²) / ρ̄ = h v·x (β h v·x − α c̄ D) / (D² ρ̄)`.
 #[inline]
 pub fn artificial_viscosity(
     vij: Vec2,
@@ -84,12 +134,37 @@ pub fn artificial_viscosity(
     rho_bar: f64,
     params: &StabilisationParams,
 ) -> f64 {
-    let vx = vij.dot(xij);
-    if vx >= 0.0 {
-        return 0.0;
+    Viscosity::new(params, h).pi(vij, xij, c_bar, rho_bar)
+}
+
+/// The constants of the artificial viscosity for one smoothing length, held by value in the
+/// momentum loop (see [`artificial_viscosity`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Viscosity {
+    h: f64,
+    eps_h2: f64,
+    alpha: f64,
+    beta: f64,
+}
+
+impl Viscosity {
+    /// Constants for `params` and smoothing length `h` (m).
+    pub fn new(params: &StabilisationParams, h: f64) -> Self {
+        Viscosity {
+            h,
+            eps_h2: 0.01 * h * h,
+            alpha: params.alpha,
+            beta: params.beta,
+        }
     }
-    let phi = h * vx / (xij.norm2() + 0.01 * h * h);
-    (-params.alpha * c_bar * phi + params.beta * phi * phi) / rho_bar
+
+    /// `Π_ij` of [`artificial_viscosity`].
+    #[inline]
+    pub fn pi(&self, vij: Vec2, xij: Vec2, c_bar: f64, rho_bar: f64) -> f64 {
+        let hvx = self.h * vij.dot(xij).min(0.0);
+        let d = xij.norm2() + self.eps_h2;
+        hvx * (self.beta * hvx - self.alpha * c_bar * d) / (d * d * rho_bar)
+    }
 }
 
 #[cfg(test)]
@@ -123,5 +198,17 @@ mod tests {
             0.0
         );
         assert!(artificial_viscosity(Vec2::new(-1.0, 0.0), x, 1.2, 100.0, 2000.0, &p) > 0.0);
+        // Against eq. 23 written out: φ = h v·x/(r² + 0.01h²), Π = (−α c̄ φ + β φ²)/ρ̄.
+        let p = StabilisationParams {
+            alpha: 0.2,
+            beta: 0.7,
+            artificial_stress: 0.0,
+        };
+        let (v, x, h) = (Vec2::new(-3.0, 1.0), Vec2::new(0.4, -0.3), 0.6);
+        let phi = h * v.dot(x) / (x.norm2() + 0.01 * h * h);
+        let direct = (-0.2 * 150.0 * phi + 0.7 * phi * phi) / 1900.0;
+        let pi = artificial_viscosity(v, x, h, 150.0, 1900.0, &p);
+        // Two roundings apart: a few ulps.
+        assert!((pi - direct).abs() <= 1e-14 * direct.abs(), "{pi} {direct}");
     }
 }
