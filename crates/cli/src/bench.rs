@@ -36,8 +36,13 @@ pub struct BenchResult {
     /// Seconds per phase (neighbours, correction, stress prep, momentum, kinematics, pore
     /// pressure, constitutive, boundaries, integration).
     pub phases: Vec<(String, f64)>,
-    /// Peak resident memory of the process divided by the real particles, bytes.
+    /// Peak resident memory of the process divided by the real particles, bytes (includes
+    /// the program, the thread stacks and the transient set-up data).
     pub peak_memory_per_particle: f64,
+    /// Resident memory added by the model (resident set after the timed steps minus before
+    /// the case was read) divided by the real particles, bytes: all solver state, including
+    /// the free-field columns and allocator slack.
+    pub resident_memory_per_particle: f64,
     /// Memory held by the solver's arrays divided by the real particles, bytes.
     pub solver_memory_per_particle: f64,
     /// Time step, s.
@@ -70,19 +75,29 @@ fn workload_text(name: &str, scale: f64) -> Result<String, String> {
 
 /// Peak resident set size of this process, bytes (Linux `VmHWM`), if known.
 fn peak_rss() -> Option<f64> {
+    proc_status_kb("VmHWM:")
+}
+
+/// Current resident set size of this process, bytes (Linux `VmRSS`), if known.
+fn current_rss() -> Option<f64> {
+    proc_status_kb("VmRSS:")
+}
+
+fn proc_status_kb(key: &str) -> Option<f64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let line = status.lines().find(|l| l.starts_with(key))?;
     let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kb * 1024.0)
 }
 
 /// Builds and times one workload.
 pub fn run_workload(name: &str, steps: u64, scale: f64) -> Result<BenchResult, String> {
+    let rss_before = current_rss();
     let text = workload_text(name, scale)?;
     let plan: Plan = geosph_io::plan::from_text(&text, Path::new(name), Path::new("."), name)
         .map_err(|e| e.to_string())?;
-    let mut sim = Simulation::build(plan.model.clone()).map_err(|e| e.to_string())?;
     let stab = plan.stages[0].stabilisation;
+    let mut sim = Simulation::build(plan.model).map_err(|e| e.to_string())?;
     let dt = sim
         .evaluate(0.0, 0.0, &stab)
         .map_err(|e: SimulationError| e.to_string())?;
@@ -150,6 +165,10 @@ pub fn run_workload(name: &str, steps: u64, scale: f64) -> Result<BenchResult, S
         ns_per_particle_step: wall * 1e9 / (n_real as f64 * done as f64),
         phases,
         peak_memory_per_particle: peak_rss().map_or(f64::NAN, |b| b / n_real as f64),
+        resident_memory_per_particle: match (rss_before, current_rss()) {
+            (Some(a), Some(b)) => (b - a) / n_real as f64,
+            _ => f64::NAN,
+        },
         solver_memory_per_particle: solver_bytes as f64 / n_real as f64,
         time_step: dt,
     })
@@ -179,8 +198,8 @@ pub fn print_table(r: &BenchResult) {
         r.wall_time, r.particle_steps_per_second, r.ns_per_particle_step
     );
     println!(
-        "  memory: peak RSS {:.0} B/particle, solver arrays {:.0} B/particle",
-        r.peak_memory_per_particle, r.solver_memory_per_particle
+        "  memory: model resident {:.0} B/particle (solver arrays {:.0}), process peak {:.0} B/particle",
+        r.resident_memory_per_particle, r.solver_memory_per_particle, r.peak_memory_per_particle
     );
     let total: f64 = r.phases.iter().map(|p| p.1).sum::<f64>().max(1e-12);
     for (name, v) in &r.phases {

@@ -204,13 +204,16 @@ impl Simulation {
                 });
         }
         lap(&mut t, &mut self.work.timings.stress_prep);
+        // The accelerations go straight into the particle array: the momentum pass reads
+        // other columns only.
+        let p = &mut self.particles;
         let inputs = MomentumInputs {
             pairs: &self.work.pairs,
-            position: &self.particles.position,
+            position: &p.position,
             kernel: &self.kernel,
-            volume: &self.particles.volume,
-            density: &self.particles.density,
-            velocity: &self.particles.velocity,
+            volume: &p.volume,
+            density: &p.density,
+            velocity: &p.velocity,
             stress_correction: &self.work.stress_correction,
             artificial_stress: &self.work.artificial_stress,
             artificial_stress_active: &self.work.artificial_stress_active,
@@ -220,14 +223,13 @@ impl Simulation {
             as_kernel: ArtificialStressKernel::new(&self.kernel, self.settings.spacing),
             gravity: Vec2::new(0.0, -self.settings.gravity),
             damping,
-            external_force: &self.particles.external_force,
+            external_force: &p.external_force,
         };
-        accelerations(&inputs, &mut self.work.acceleration);
+        accelerations(&inputs, &mut p.acceleration[..n_real]);
         lap(&mut t, &mut self.work.timings.momentum);
         // 4. Corrected integer-time velocity v^n = v^{n-1/2} + Δt_{n-1}/2 a^n.
         {
             let p = &mut self.particles;
-            p.acceleration[..n_real].copy_from_slice(&self.work.acceleration);
             p.velocity[..n_real]
                 .par_iter_mut()
                 .zip(&p.velocity_half[..n_real])

@@ -39,3 +39,9 @@ pub use simulation::{
     DrainedWalls, InitialStress, ModelSpec, SeismicBoundaries, Settings, SideCondition, Simulation,
     SimulationError,
 };
+
+/// Bytes an allocated vector holds (its capacity times the element size).
+#[allow(clippy::ptr_arg)] // the capacity, not the length, is what is allocated
+pub fn capacity_bytes<T>(v: &Vec<T>) -> usize {
+    v.capacity() * std::mem::size_of::<T>()
+}

@@ -90,6 +90,14 @@ pub enum NeighbourError {
 const MAX_CELLS: usize = 1 << 28;
 
 impl CellGrid {
+    /// Bytes held by the grid's arrays.
+    pub fn bytes(&self) -> usize {
+        (self.cell_start.capacity() + self.sorted.capacity() + self.fill.capacity()) * 4
+            + self.sorted_pos.capacity() * std::mem::size_of::<Vec2>()
+    }
+}
+
+impl CellGrid {
     /// Bins `positions` into cells of side at least `cell_size`.
     pub fn build(
         &mut self,
@@ -268,7 +276,7 @@ impl CellGrid {
 /// Skin of the Verlet lists as a fraction of h: candidates are kept within 2h + skin and the
 /// lists are rebuilt once a particle has moved half the skin. 0.15 h costs about 13 % more
 /// candidates per pass than the exact 2h lists.
-pub const SKIN_RATIO: f64 = 0.15;
+pub const SKIN_RATIO: f64 = 0.08;
 
 /// Bits of a list entry that hold the particle index; the two top bits hold its periodic image.
 const INDEX_MASK: u32 = (1 << 30) - 1;
@@ -453,6 +461,10 @@ impl NeighbourList {
                     });
                     offsets.push(entries.len() as u32);
                 }
+                // Pushing doubles the capacity; the lists live until the next rebuild, so the
+                // spare half is returned (a reallocation per rebuild, not per step).
+                entries.shrink_to_fit();
+                offsets.shrink_to_fit();
             });
     }
 }
@@ -597,6 +609,10 @@ impl PairList {
                     // pairs and the length advances only for pairs within the support, so the
                     // buffers are sized for all candidates of the chunk and truncated after.
                     let total = candidates.offsets[c].last().copied().unwrap_or(0) as usize;
+                    // Exact reservations: the default growth would double the capacity the
+                    // first time a chunk gains a candidate.
+                    codes.reserve_exact(total.saturating_sub(codes.len()));
+                    factors.reserve_exact(total.saturating_sub(factors.len()));
                     codes.resize(total, 0);
                     factors.resize(total, 0.0);
                     values.resize(CHUNK_MAX_CANDIDATES.max(total), 0.0);

@@ -76,6 +76,65 @@ pub struct Particles {
 }
 
 impl Particles {
+    /// Releases the spare capacity left by pushing particles one by one (up to half of
+    /// each array), once the particle set is complete.
+    pub fn shrink_to_fit(&mut self) {
+        macro_rules! shrink {
+            ($($f:ident),*) => { $(self.$f.shrink_to_fit();)* };
+        }
+        shrink!(
+            id,
+            position,
+            reference_position,
+            displacement,
+            velocity_half,
+            velocity,
+            acceleration,
+            stress,
+            pore_pressure,
+            pore_pressure_ref,
+            vertical_stress_ref,
+            porosity,
+            hydraulic,
+            external_force,
+            volume,
+            mass,
+            density,
+            material,
+            strain,
+            model_state
+        );
+    }
+
+    /// Bytes held by the particle arrays (capacities, so what the allocator holds).
+    pub fn bytes(&self) -> usize {
+        macro_rules! sum {
+            ($($f:ident),*) => { 0 $(+ crate::capacity_bytes(&self.$f))* };
+        }
+        sum!(
+            id,
+            position,
+            reference_position,
+            displacement,
+            velocity_half,
+            velocity,
+            acceleration,
+            stress,
+            pore_pressure,
+            pore_pressure_ref,
+            vertical_stress_ref,
+            porosity,
+            hydraulic,
+            external_force,
+            volume,
+            mass,
+            density,
+            material,
+            strain,
+            model_state
+        )
+    }
+
     /// Total number of particles (real and boundary).
     pub fn len(&self) -> usize {
         self.position.len()

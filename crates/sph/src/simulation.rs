@@ -213,8 +213,6 @@ pub struct Workspace {
     pub stress_correction: Vec<Mat2>,
     /// Skeleton P-wave speed (all particles), m/s.
     pub sound_speed: Vec<f64>,
-    /// Scratch acceleration buffer (real particles).
-    pub acceleration: Vec<Vec2>,
     /// Number of identity-correction fallbacks in the last evaluation.
     pub correction_fallbacks: usize,
     /// Accumulated phase timings.
@@ -516,6 +514,7 @@ impl Simulation {
                 free_field.push(free_field_column(&spec, side, edge)?);
             }
         }
+        particles.shrink_to_fit();
         let n = particles.len();
         let n_real = particles.n_real;
         let work = Workspace {
@@ -529,7 +528,6 @@ impl Simulation {
             artificial_stress_active: vec![false; n],
             stress_correction: vec![Mat2::ZERO; n],
             sound_speed: vec![0.0; n],
-            acceleration: vec![Vec2::ZERO; n_real],
             ..Workspace::default()
         };
         Ok(Simulation {
@@ -547,27 +545,22 @@ impl Simulation {
         })
     }
 
-    /// Bytes held by the particle arrays, the per-step workspace and the neighbour lists.
+    /// Bytes held by the particle arrays, the per-step workspace, the cell grid and the
+    /// neighbour and pair lists (every per-particle array of the solver).
     pub fn memory_bytes(&self) -> usize {
-        use std::mem::size_of;
-        let p = &self.particles;
-        let per_particle = size_of::<u32>()
-            + 6 * size_of::<Vec2>()
-            + 2 * size_of::<Sym3>()
-            + 4 * size_of::<f64>()
-            + size_of::<u16>()
-            + size_of::<geosph_materials::AnyState>();
+        use crate::capacity_bytes as c;
         let w = &self.work;
-        let work = w.correction.capacity() * size_of::<Mat2>()
-            + w.stress_correction.capacity() * size_of::<Mat2>()
-            + w.laplacian_norm.capacity() * size_of::<f64>()
-            + w.kinematics.capacity() * size_of::<Kinematics>()
-            + w.artificial_stress.capacity() * size_of::<PlaneTensor>()
-            + w.artificial_stress_active.capacity()
-            + w.sound_speed.capacity() * size_of::<f64>()
-            + w.acceleration.capacity() * size_of::<Vec2>()
-            + p.len() * (size_of::<u32>() + size_of::<Vec2>());
-        p.len() * per_particle + work + w.neighbours.bytes() + w.pairs.bytes()
+        let work = c(&w.correction)
+            + c(&w.laplacian_norm)
+            + c(&w.kernel_sum)
+            + c(&w.permeability)
+            + c(&w.pore_pressure_rate)
+            + c(&w.kinematics)
+            + c(&w.artificial_stress)
+            + c(&w.artificial_stress_active)
+            + c(&w.stress_correction)
+            + c(&w.sound_speed);
+        self.particles.bytes() + work + w.grid.bytes() + w.neighbours.bytes() + w.pairs.bytes()
     }
 
     /// Number of real particles of each material.
