@@ -47,6 +47,8 @@ pub struct BenchResult {
     pub solver_memory_per_particle: f64,
     /// Time step, s.
     pub time_step: f64,
+    /// Verlet-list rebuilds during the timed steps (main model).
+    pub neighbour_rebuilds: u64,
 }
 
 /// The case text of a workload, with a Ricker input in place of the record.
@@ -116,6 +118,7 @@ pub fn run_workload(name: &str, steps: u64, scale: f64) -> Result<BenchResult, S
         ff.sim.work.timings = Default::default();
     }
     let step0 = sim.step;
+    let builds0 = sim.work.neighbours.builds();
     let start = Instant::now();
     sim.run(&[stage(steps)], &mut geosph_sph::observer::NoObserver)
         .map_err(|e| e.to_string())?;
@@ -171,6 +174,7 @@ pub fn run_workload(name: &str, steps: u64, scale: f64) -> Result<BenchResult, S
         },
         solver_memory_per_particle: solver_bytes as f64 / n_real as f64,
         time_step: dt,
+        neighbour_rebuilds: sim.work.neighbours.builds() - builds0,
     })
 }
 
@@ -194,8 +198,8 @@ pub fn print_table(r: &BenchResult) {
         r.workload, r.particles, r.total_particles, r.steps, r.time_step, r.threads
     );
     println!(
-        "  wall {:.3} s, {:.3e} particle-steps/s, {:.0} ns per particle-step",
-        r.wall_time, r.particle_steps_per_second, r.ns_per_particle_step
+        "  wall {:.3} s, {:.3e} particle-steps/s, {:.0} ns per particle-step, {} neighbour-list rebuild(s)",
+        r.wall_time, r.particle_steps_per_second, r.ns_per_particle_step, r.neighbour_rebuilds
     );
     println!(
         "  memory: model resident {:.0} B/particle (solver arrays {:.0}), process peak {:.0} B/particle",
