@@ -459,12 +459,18 @@ fn check(case: &Path) -> Result<(), Failure> {
             StageKind::Geostatic {
                 damping,
                 equilibrium,
+                elastic_initialisation,
             } => format!(
-                "geostatic, damping {damping:.3} 1/s, {}",
+                "geostatic, damping {damping:.3} 1/s, {}, {}",
                 if equilibrium.is_some() {
                     "stops at equilibrium"
                 } else {
                     "full duration"
+                },
+                if elastic_initialisation {
+                    "elastic stand-in models"
+                } else {
+                    "the materials' own models"
                 }
             ),
             StageKind::Dynamic { .. } => "dynamic".into(),

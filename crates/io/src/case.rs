@@ -609,6 +609,9 @@ pub struct StageSpec {
     pub kinetic_energy_ratio: Option<f64>,
     /// Geostatic: largest particle speed of the equilibrium test, m/s (default 1e-5).
     pub max_speed: Option<f64>,
+    /// Geostatic: load with each soil's elastic stand-in and initialise the real model from
+    /// the equilibrium stress at the switch (default true; theory.md 7.2–7.3).
+    pub elastic_initialisation: Option<bool>,
     /// Artificial viscosity α_Π in this stage (default: `[solver]`).
     pub artificial_viscosity: Option<f64>,
     /// Artificial stress ε_as in this stage (default: `[solver]`).

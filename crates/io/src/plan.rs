@@ -890,26 +890,8 @@ fn build(ctx: &Ctx<'_>, case: Case, base_dir: &Path, stem: &str) -> Result<Plan,
         ));
     }
 
-    let model_height = {
-        let mut top = 0usize;
-        let mut bottom = usize::MAX;
-        for j in 0..ny {
-            if (0..nx).any(|i| lattice.cells[j * nx + i].is_some()) {
-                top = top.max(j + 1);
-                bottom = bottom.min(j);
-            }
-        }
-        (top - bottom) as f64 * dx
-    };
-    let vs_min = materials
-        .iter()
-        .enumerate()
-        .filter(|(k, _)| lattice.cells.contains(&Some(*k as u16)))
-        .map(|(_, m)| {
-            let state = m.model.initial_state(&geosph_core::Sym3::ZERO);
-            m.s_wave_speed(&geosph_core::Sym3::ZERO, &state, m.density)
-        })
-        .fold(f64::INFINITY, f64::min);
+    let speeds = shear_speeds_at_rest(&lattice, &materials, water.as_ref(), gravity);
+    let vs_min = speeds.slowest;
 
     // Motion.
     let mk = |k: &str| KeyPath::root("motion").key(k);
@@ -1073,7 +1055,9 @@ fn build(ctx: &Ctx<'_>, case: Case, base_dir: &Path, stem: &str) -> Result<Plan,
             StageKindSpec::Geostatic => {
                 let damping = match st.damping {
                     None | Some(Damping::Keyword(AutoKeyword::Auto)) => {
-                        std::f64::consts::PI * vs_min / model_height
+                        // c_d = 2 ω1 = π / t_s with t_s the vertical shear travel time
+                        // (π Vs / H for a uniform layer; theory.md eq. 67).
+                        std::f64::consts::PI / speeds.travel_time
                     }
                     Some(Damping::Value(v)) => ctx.non_negative(sk("damping"), v)?,
                 };
@@ -1091,6 +1075,7 @@ fn build(ctx: &Ctx<'_>, case: Case, base_dir: &Path, stem: &str) -> Result<Plan,
                         Until::Equilibrium => Some(e),
                         Until::Duration => None,
                     },
+                    elastic_initialisation: st.elastic_initialisation.unwrap_or(true),
                 }
             }
             StageKindSpec::Dynamic => {
@@ -1098,6 +1083,10 @@ fn build(ctx: &Ctx<'_>, case: Case, base_dir: &Path, stem: &str) -> Result<Plan,
                     ("until", st.until.is_some()),
                     ("kinetic_energy_ratio", st.kinetic_energy_ratio.is_some()),
                     ("max_speed", st.max_speed.is_some()),
+                    (
+                        "elastic_initialisation",
+                        st.elastic_initialisation.is_some(),
+                    ),
                 ] {
                     if present {
                         return Err(ctx.err(sk(key), "only a geostatic stage takes this key"));
@@ -1233,5 +1222,71 @@ fn component(c: ComponentSpec) -> Component {
     match c {
         ComponentSpec::Horizontal => Component::Horizontal,
         ComponentSpec::Vertical => Component::Vertical,
+    }
+}
+
+/// Shear-wave speeds of the materials at their at-rest stress (theory.md eq. 68), for the
+/// defaults that depend on them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct AtRestSpeeds {
+    /// Smallest mean-depth shear speed over the materials present, m/s.
+    pub slowest: f64,
+    /// Largest vertical shear-wave travel time `Σ Δx / Vs` over the lattice columns, s.
+    pub travel_time: f64,
+}
+
+/// Walks every lattice column from the top down with the overburden of eq. 68 (buoyant below
+/// the water table for saturated materials), evaluates the shear speed of each cell's material
+/// at its at-rest effective stress (`σ'_h = K0 σ'_v`) with the geostatic stand-in's moduli,
+/// and returns the slowest material (each at the mean of its cells' speeds, so that the
+/// near-zero stiffness of a free surface does not decide) and the largest travel time.
+/// Pressure-dependent soils would otherwise be judged at zero stress, where their stiffness is
+/// the model's floor.
+pub(crate) fn shear_speeds_at_rest(
+    lattice: &Lattice,
+    materials: &[Material],
+    water: Option<&Water>,
+    gravity: f64,
+) -> AtRestSpeeds {
+    let (nx, ny, dx) = (lattice.nx, lattice.ny, lattice.spacing);
+    let mut sum = vec![0.0; materials.len()];
+    let mut count = vec![0usize; materials.len()];
+    let mut travel_time: f64 = 0.0;
+    for i in 0..nx {
+        let mut sigma_v = 0.0;
+        let mut t = 0.0;
+        for j in (0..ny).rev() {
+            let Some(k) = lattice.cells[j * nx + i] else {
+                continue;
+            };
+            let m = &materials[k as usize];
+            let y = lattice.centre(i as isize, j as isize).y;
+            let buoyancy = match (m.saturated, water) {
+                (Some(_), Some(w)) if y < w.table => w.unit_weight,
+                _ => 0.0,
+            };
+            // Half a cell of overburden to reach the centre, the other half below it.
+            let unit = m.density * gravity - buoyancy;
+            sigma_v += 0.5 * unit * dx;
+            let sigma = geosph_core::Sym3::new(m.k0 * sigma_v, sigma_v, m.k0 * sigma_v, 0.0);
+            let state = m.model.initial_state(&sigma);
+            let g = m.model.initialisation_moduli(&sigma, &state).shear;
+            let vs = (g / m.density).sqrt();
+            sigma_v += 0.5 * unit * dx;
+            sum[k as usize] += vs;
+            count[k as usize] += 1;
+            t += dx / vs;
+        }
+        travel_time = travel_time.max(t);
+    }
+    let slowest = sum
+        .iter()
+        .zip(&count)
+        .filter(|(_, c)| **c > 0)
+        .map(|(s, c)| s / *c as f64)
+        .fold(f64::INFINITY, f64::min);
+    AtRestSpeeds {
+        slowest,
+        travel_time,
     }
 }

@@ -10,6 +10,7 @@
 //! implementing the trait plus one variant in each enum.
 
 pub mod element;
+pub mod initialisation;
 pub mod linear_elastic;
 pub mod mcc;
 pub mod model;

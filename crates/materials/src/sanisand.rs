@@ -80,6 +80,33 @@ pub enum CutOff {
     Reset,
 }
 
+impl SanisandParams {
+    /// The Toyoura sand constants of Dafalias & Manzari (2004), Table 1 (the seed's Table 5.1
+    /// base set), at initial void ratio `void_ratio`; p_at = 101.325 kPa.
+    pub fn toyoura(void_ratio: f64) -> Self {
+        SanisandParams {
+            g0: 125.0,
+            nu: 0.05,
+            m_c: 1.25,
+            c: 0.712,
+            lambda_c: 0.019,
+            e_c_ref: 0.934,
+            xi: 0.7,
+            m: 0.01,
+            h0: 7.05,
+            c_h: 0.968,
+            n_b: 1.1,
+            a0: 0.704,
+            n_d: 3.5,
+            z_max: 4.0,
+            c_z: 600.0,
+            p_at: 101_325.0,
+            void_ratio,
+            numerics: SanisandNumerics::default(),
+        }
+    }
+}
+
 impl Default for SanisandNumerics {
     fn default() -> Self {
         SanisandNumerics {
@@ -225,7 +252,8 @@ impl Sanisand {
         pr.e_c_ref - pr.lambda_c * (p.max(0.0) / pr.p_at).powf(pr.xi)
     }
 
-    fn p_min(&self) -> f64 {
+    /// Floor of the mean stress (tension cut-off), Pa.
+    pub fn p_min(&self) -> f64 {
         self.params.numerics.p_min_ratio * self.params.p_at
     }
 

@@ -167,6 +167,7 @@ impl Simulation {
             let p = &self.particles;
             let materials = &self.materials;
             let eps = stabilisation.artificial_stress;
+            let initialisation = self.elastic_initialisation;
             let correction = &self.work.correction;
             self.work
                 .artificial_stress
@@ -182,7 +183,11 @@ impl Simulation {
                     *r = PlaneTensor::from_sym3(&artificial_stress(s, p.density[i], eps));
                     *active = !r.is_zero();
                     let m = &materials[p.material[i] as usize];
-                    *c = m.p_wave_speed(&p.stress[i], &p.model_state[i], p.density[i]);
+                    *c = if initialisation {
+                        m.initialisation_p_wave_speed(&p.stress[i], &p.model_state[i], p.density[i])
+                    } else {
+                        m.p_wave_speed(&p.stress[i], &p.model_state[i], p.density[i])
+                    };
                 });
         }
         if self.settings.water.is_some() {
@@ -351,6 +356,7 @@ impl Simulation {
             let kin = &self.work.kinematics;
             let porosity = &p.porosity;
             let water_density = self.settings.water.map_or(1000.0, |w| w.density);
+            let initialisation = self.elastic_initialisation;
             p.stress[..n_real]
                 .par_iter_mut()
                 .zip(p.model_state[..n_real].par_iter_mut())
@@ -379,7 +385,12 @@ impl Simulation {
                         let start = *stress;
                         let mut sc = sign::to_model(start);
                         let model = &materials[*mat as usize].model;
-                        let result = model.update(&mut sc, state, &sign::to_model(de));
+                        // The geostatic stand-in (theory.md 7.2) leaves the state alone.
+                        let result = if initialisation {
+                            model.initialisation_update(&mut sc, state, &sign::to_model(de))
+                        } else {
+                            model.update(&mut sc, state, &sign::to_model(de))
+                        };
                         *stress = sign::from_model(sc) + start.jaumann_increment(k.spin, dt);
                         result.err().map(|e| (i, e))
                     },

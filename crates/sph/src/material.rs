@@ -88,6 +88,20 @@ impl Material {
         (self.moduli(stress, state).constrained() / density).sqrt()
     }
 
+    /// Skeleton P-wave speed of the material's geostatic stand-in (theory.md 7.2), m/s.
+    #[inline]
+    pub fn initialisation_p_wave_speed(
+        &self,
+        stress: &Sym3,
+        state: &AnyState,
+        density: f64,
+    ) -> f64 {
+        let m = self
+            .model
+            .initialisation_moduli(&sign::to_model(*stress), state);
+        (m.constrained() / density).sqrt()
+    }
+
     /// Shear wave speed `sqrt(G/ρ)`, m/s.
     #[inline]
     pub fn s_wave_speed(&self, stress: &Sym3, state: &AnyState, density: f64) -> f64 {

@@ -15,7 +15,7 @@ use crate::particles::Particles;
 use crate::stabilisation::PlaneTensor;
 use crate::stage::{Stage, StageEnd, StageKind, StageReport};
 use geosph_core::vec2::Mat2;
-use geosph_core::{Sym3, Vec2};
+use geosph_core::{Sym3, Vec2, sign};
 use geosph_materials::MaterialError;
 use geosph_motion::{Component, Motion};
 use rayon::prelude::*;
@@ -244,6 +244,9 @@ pub struct Simulation {
     pub step: u64,
     /// The previous time step (0 before the first step of a stage), s.
     pub(crate) dt_prev: f64,
+    /// True while a geostatic stage loads the soils through their elastic stand-ins
+    /// (theory.md 7.2).
+    pub(crate) elastic_initialisation: bool,
 }
 
 /// Number of boundary-particle layers needed for a full kernel support at the first row of
@@ -542,6 +545,7 @@ impl Simulation {
             time: 0.0,
             step: 0,
             dt_prev: 0.0,
+            elastic_initialisation: false,
         })
     }
 
@@ -581,7 +585,39 @@ impl Simulation {
     ) -> Result<(), SimulationError> {
         let after_geostatic =
             previous.is_some_and(|p| matches!(p.kind, StageKind::Geostatic { .. }));
+        let after_initialisation = previous.is_some_and(|p| {
+            matches!(
+                p.kind,
+                StageKind::Geostatic {
+                    elastic_initialisation: true,
+                    ..
+                }
+            )
+        });
+        self.elastic_initialisation = matches!(
+            stage.kind,
+            StageKind::Geostatic {
+                elastic_initialisation: true,
+                ..
+            }
+        );
         let p = &mut self.particles;
+        if after_initialisation && !self.elastic_initialisation {
+            // theory.md 7.3: the real models start from the equilibrium stress (SANISAND's
+            // cone centred on the stress ratio, MCC's p_c from the OCR, e = e0). Boundary
+            // particles too: they carry their material's state.
+            let materials = &self.materials;
+            p.model_state
+                .par_iter_mut()
+                .zip(p.stress.par_iter())
+                .zip(p.material.par_iter())
+                .with_min_len(crate::PAR_MIN_LEN)
+                .for_each(|((state, stress), m)| {
+                    *state = materials[*m as usize]
+                        .model
+                        .initial_state(&sign::to_model(*stress));
+                });
+        }
         if after_geostatic {
             // The static state is kept; the motion of the settling phase is not.
             p.velocity.fill(Vec2::ZERO);
@@ -664,6 +700,7 @@ impl Simulation {
             StageKind::Geostatic {
                 damping,
                 equilibrium,
+                ..
             } => (*damping, *equilibrium),
             StageKind::Dynamic { damping } => (*damping, None),
         };

@@ -31,6 +31,10 @@ pub enum StageKind {
         damping: f64,
         /// Stop criterion; `None` runs for the full duration.
         equilibrium: Option<Equilibrium>,
+        /// Replace each soil model by its elastic stand-in during the stage and initialise the
+        /// real model's state from the equilibrium stress at the switch (theory.md 7.2–7.3);
+        /// `false` loads the real models directly.
+        elastic_initialisation: bool,
     },
     /// Dynamic analysis: base motion applied, pore pressure integrated. `damping` (1/s,
     /// normally 0) adds the mass damping −c_d v of a quasi-static analysis (consolidation,

@@ -226,6 +226,7 @@ pub fn terzaghi(
     let settle = [Stage {
         name: "geostatic".into(),
         kind: StageKind::Geostatic {
+            elastic_initialisation: true,
             damping: PI * vs / column.height(),
             equilibrium: None,
         },

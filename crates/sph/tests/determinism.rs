@@ -32,6 +32,7 @@ fn run(threads: usize) -> Simulation {
             Stage {
                 name: "geostatic".into(),
                 kind: StageKind::Geostatic {
+                    elastic_initialisation: true,
                     damping: 20.0,
                     equilibrium: None,
                 },

@@ -24,6 +24,7 @@ fn gravity_column_settles_to_the_overburden_stress_and_stays_at_rest() {
         Stage {
             name: "geostatic".into(),
             kind: StageKind::Geostatic {
+                elastic_initialisation: true,
                 damping: std::f64::consts::PI * vs / height,
                 equilibrium: Some(Equilibrium::default()),
             },

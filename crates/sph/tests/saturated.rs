@@ -87,6 +87,7 @@ fn hydrostatic_rest() {
         Stage {
             name: "geostatic".into(),
             kind: StageKind::Geostatic {
+                elastic_initialisation: true,
                 damping: std::f64::consts::PI * vs / column.height(),
                 equilibrium: Some(Equilibrium {
                     kinetic_energy_ratio: 1e-12,
@@ -130,6 +131,7 @@ fn undrained_loading_is_carried_by_the_water() {
     let settle = [Stage {
         name: "geostatic".into(),
         kind: StageKind::Geostatic {
+            elastic_initialisation: true,
             damping: std::f64::consts::PI * vs / column.height(),
             equilibrium: None,
         },
@@ -269,6 +271,7 @@ fn a_dry_layer_over_saturated_soil_is_an_impermeable_interface() {
         let settle = [Stage {
             name: "geostatic".into(),
             kind: StageKind::Geostatic {
+                elastic_initialisation: true,
                 damping: 30.0,
                 equilibrium: None,
             },

@@ -194,6 +194,7 @@ fn stages(shake: f64) -> [Stage; 2] {
         Stage {
             name: "geostatic".into(),
             kind: StageKind::Geostatic {
+                elastic_initialisation: true,
                 damping: 15.0,
                 equilibrium: None,
             },
