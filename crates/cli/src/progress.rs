@@ -1,8 +1,9 @@
 //! Progress of a run: a bar with simulated time, steps per second and ETA on a terminal, plain
 //! periodic lines otherwise (logs, CI).
 
+use geosph_sph::Simulation;
 use geosph_sph::observer::{Observer, ObserverError, StepView};
-use geosph_sph::stage::Stage;
+use geosph_sph::stage::{Stage, StageEnd, StageKind, StageReport};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::time::{Duration, Instant};
@@ -30,6 +31,7 @@ pub struct Progress {
     stage_offsets: Vec<f64>,
     total: f64,
     names: Vec<String>,
+    stages: Vec<Stage>,
     start: Instant,
     last_line: Instant,
     last_fraction: f64,
@@ -60,6 +62,7 @@ impl Progress {
             stage_offsets: offsets,
             total: t,
             names: stages.iter().map(|s| s.name.clone()).collect(),
+            stages: stages.to_vec(),
             start: Instant::now(),
             last_line: Instant::now(),
             last_fraction: 0.0,
@@ -72,6 +75,80 @@ impl Progress {
             b.finish_and_clear();
         }
     }
+}
+
+/// The equilibrium report of a geostatic stage (theory.md 7.1): how it ended, the residual
+/// motion and out-of-balance force, the settlement, and per material the range of mean
+/// effective stress and the mean at-rest ratio σ'_h/σ'_v.
+pub fn equilibrium_report(sim: &Simulation, stage: &Stage, report: &StageReport) -> String {
+    use std::fmt::Write;
+    let mut out = String::new();
+    let criterion = match stage.kind {
+        StageKind::Geostatic {
+            equilibrium: Some(e),
+            ..
+        } => format!(
+            " (criterion: below {:.0e} of the peak and {:.0e} m/s)",
+            e.kinetic_energy_ratio, e.max_speed
+        ),
+        _ => " (no equilibrium criterion: full duration)".into(),
+    };
+    let _ = writeln!(
+        out,
+        "equilibrium report, stage `{}`: ended by {} at t = {:.3} s after {} steps",
+        report.name,
+        if report.end == StageEnd::Equilibrium {
+            "equilibrium"
+        } else {
+            "duration (equilibrium NOT reached)"
+        },
+        report.end_time,
+        report.steps
+    );
+    let _ = writeln!(
+        out,
+        "  kinetic energy {:.2e} of its peak, largest speed {:.2e} m/s{criterion}",
+        report.kinetic_energy_ratio, report.max_speed
+    );
+    let _ = writeln!(
+        out,
+        "  out-of-balance force (undamped acceleration / g): largest {:.2e}, mean {:.2e}; largest displacement {:.4} m",
+        report.unbalanced_force.0, report.unbalanced_force.1, report.max_displacement
+    );
+    let p = &sim.particles;
+    let _ = writeln!(
+        out,
+        "  {:<16} {:>9} {:>12} {:>12} {:>14}",
+        "material", "particles", "p' min kPa", "p' max kPa", "mean s'h/s'v"
+    );
+    for (k, m) in sim.materials.iter().enumerate() {
+        let (mut n, mut lo, mut hi, mut ratio) = (0usize, f64::INFINITY, 0.0f64, 0.0);
+        for i in 0..p.n_real {
+            if p.material[i] as usize != k {
+                continue;
+            }
+            let s = p.stress[i];
+            let mean = -(s.xx + s.yy + s.zz) / 3.0;
+            n += 1;
+            lo = lo.min(mean);
+            hi = hi.max(mean);
+            if s.yy < 0.0 {
+                ratio += s.xx / s.yy;
+            }
+        }
+        if n > 0 {
+            let _ = writeln!(
+                out,
+                "  {:<16} {:>9} {:>12.2} {:>12.2} {:>14.3}",
+                m.name,
+                n,
+                lo / 1e3,
+                hi / 1e3,
+                ratio / n as f64
+            );
+        }
+    }
+    out
 }
 
 impl Observer for Progress {
@@ -116,6 +193,23 @@ impl Observer for Progress {
                     self.last_fraction = fraction;
                 }
             }
+        }
+        Ok(())
+    }
+
+    fn stage_finished(
+        &mut self,
+        sim: &Simulation,
+        stage: usize,
+        report: &StageReport,
+    ) -> Result<(), ObserverError> {
+        if self.quiet || !matches!(self.stages[stage].kind, StageKind::Geostatic { .. }) {
+            return Ok(());
+        }
+        let text = equilibrium_report(sim, &self.stages[stage], report);
+        match &self.bar {
+            Some(b) => b.suspend(|| eprint!("{text}")),
+            None => eprint!("{text}"),
         }
         Ok(())
     }

@@ -23,6 +23,12 @@ pub struct StageSummary {
     pub min_time_step: f64,
     /// Largest time step, s.
     pub max_time_step: f64,
+    /// Largest out-of-balance force at the end, relative to the weight (–).
+    pub max_unbalanced_force: f64,
+    /// Mean out-of-balance force at the end, relative to the weight (–).
+    pub mean_unbalanced_force: f64,
+    /// Largest displacement accumulated in the stage, m.
+    pub max_displacement: f64,
 }
 
 /// The whole summary.
@@ -83,5 +89,8 @@ pub fn stage_summary(r: &geosph_sph::stage::StageReport) -> StageSummary {
         max_speed: r.max_speed,
         min_time_step: r.time_step_range.0,
         max_time_step: r.time_step_range.1,
+        max_unbalanced_force: r.unbalanced_force.0,
+        mean_unbalanced_force: r.unbalanced_force.1,
+        max_displacement: r.max_displacement,
     }
 }

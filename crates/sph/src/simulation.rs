@@ -567,6 +567,22 @@ impl Simulation {
         self.particles.bytes() + work + w.grid.bytes() + w.neighbours.bytes() + w.pairs.bytes()
     }
 
+    /// Largest and mean out-of-balance acceleration `|a + c_d v|` of the real particles
+    /// relative to gravity (in m/s² when gravity is zero), at the last evaluation.
+    pub fn unbalanced_force(&self, damping: f64) -> (f64, f64) {
+        let p = &self.particles;
+        let n = p.n_real.max(1);
+        let g = if self.settings.gravity > 0.0 {
+            self.settings.gravity
+        } else {
+            1.0
+        };
+        let (max, sum) = (0..p.n_real)
+            .map(|i| (p.acceleration[i] + p.velocity[i] * damping).norm() / g)
+            .fold((0.0f64, 0.0f64), |(m, s), r| (m.max(r), s + r));
+        (max, sum / n as f64)
+    }
+
     /// Number of real particles of each material.
     pub fn particles_per_material(&self) -> Vec<usize> {
         let mut counts = vec![0; self.materials.len()];
@@ -763,6 +779,11 @@ impl Simulation {
                     max_speed,
                     time_step_range: if steps > 0 { dt_range } else { (dt, dt) },
                     correction_fallbacks: fallbacks,
+                    unbalanced_force: self.unbalanced_force(damping),
+                    max_displacement: self.particles.displacement[..self.particles.n_real]
+                        .iter()
+                        .map(|u| u.norm())
+                        .fold(0.0, f64::max),
                 });
             }
             // Do not step past the end of the stage.

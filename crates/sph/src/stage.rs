@@ -88,4 +88,10 @@ pub struct StageReport {
     pub time_step_range: (f64, f64),
     /// Largest number of particles that used the identity correction matrix in one step.
     pub correction_fallbacks: usize,
+    /// Out-of-balance force at the end: largest and mean `|m a + m c_d v| / (m g)` over the
+    /// real particles, the acceleration without the stage's damping relative to gravity (–;
+    /// zero-gravity models report the acceleration in m/s² instead).
+    pub unbalanced_force: (f64, f64),
+    /// Largest displacement accumulated in the stage, m.
+    pub max_displacement: f64,
 }
