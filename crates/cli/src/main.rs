@@ -272,6 +272,12 @@ fn run(
     )
     .with_context(|| format!("cannot write probe files into {}", dir.display()))
     .map_err(Failure::Run)?;
+    let mut engineering = geosph_io::engineering::EngineeringTracker::new(
+        &dir,
+        &plan.probes,
+        plan.output.probe_interval,
+        dynamic_flags(&plan.stages),
+    );
     let n_total = sim.particles.len();
     if !quiet {
         eprintln!(
@@ -300,7 +306,12 @@ fn run(
     let mut progress = progress::Progress::new(&plan.stages, quiet);
     let start = Instant::now();
     let result = {
-        let mut all = Observers(vec![&mut snapshots, &mut probes, &mut progress]);
+        let mut all = Observers(vec![
+            &mut snapshots,
+            &mut probes,
+            &mut engineering,
+            &mut progress,
+        ]);
         sim.run(&plan.stages, &mut all)
     };
     let wall = start.elapsed().as_secs_f64();
@@ -324,7 +335,7 @@ fn run(
             .collect();
         eprintln!("time per phase: {}", list.join(", "));
     }
-    let flush = probes.flush();
+    let flush = probes.flush().and(engineering.flush());
     let counts = sim.particles_per_material();
     let (status, error, stages) = match &result {
         Ok(reports) => (
@@ -355,6 +366,7 @@ fn run(
         particle_steps_per_second: n_total as f64 * sim.step as f64 / wall.max(1e-9),
         snapshots: snapshots.count(),
         probes: plan.probes.iter().map(|p| p.name.clone()).collect(),
+        engineering: engineering.summary.clone(),
     };
     let summary_path = dir.join("summary.json");
     summary

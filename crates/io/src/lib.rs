@@ -6,6 +6,7 @@
 
 pub mod case;
 pub mod element_spec;
+pub mod engineering;
 pub mod error;
 pub mod geometry;
 pub mod motion_spec;

@@ -64,6 +64,9 @@ pub struct Summary {
     pub snapshots: usize,
     /// Probe names.
     pub probes: Vec<String>,
+    /// Engineering numbers: toe displacement, crest settlement, liquefaction onset
+    /// (`crate::engineering`).
+    pub engineering: crate::engineering::EngineeringSummary,
 }
 
 impl Summary {

@@ -693,8 +693,15 @@ impl ConstitutiveModel for Sanisand {
                 dt = dt.max(num.dt_min);
                 continue;
             }
-            if y.sigma.mean() < self.p_min() && h > num.dt_min * 1024.0 {
-                // A substep that would drive p below the floor: shorten it first.
+            if y.sigma.mean() < self.p_min()
+                && x.sigma.mean() > 2.0 * self.p_min()
+                && h > num.dt_min * 1024.0
+            {
+                // A substep that would drive p below the floor from above it: shorten it
+                // first, so the floor is approached rather than overshot. A point already at
+                // the floor (liquefied and pulled apart) goes straight to the cut-off: halving
+                // there would only crawl through the increment in tiny substeps (measured on
+                // the coarse liquefaction slope: constitutive update 501 s -> 45 s).
                 dt = 0.5 * h;
                 continue;
             }
@@ -712,6 +719,11 @@ impl ConstitutiveModel for Sanisand {
                 1.1
             };
             dt = (q * h).max(num.dt_min);
+        }
+        // An elastic phase may end inside the shifted cone yet below the floor (the apex is at
+        // p = −p_r): the floor holds for every returned state.
+        if x.sigma.mean() < self.p_min() {
+            self.cut_off(&mut x);
         }
         if !x.sigma.is_finite() || !x.alpha.is_finite() || !x.e.is_finite() {
             return Err(MaterialError::NonFinite {

@@ -282,6 +282,40 @@ mod robustness {
         m
     }
 
+    /// A case the property test found: an elastic phase that ended inside the shifted cone
+    /// below the p floor (p = −30 Pa) before the update floored every returned state.
+    #[test]
+    fn regression_elastic_phase_below_the_floor() {
+        let m = model(true, 0.9308754034875069);
+        let p = 370370.41433697764;
+        let ratio = (0.28028108485887016, 0.6937756549640621, 0.2724979544047902);
+        let r = Sym3::new(ratio.0, ratio.1, -ratio.0 - ratio.1, ratio.2);
+        let mut s = Sym3::iso(p) + r * p;
+        if s.xx <= 0.0 || s.yy <= 0.0 || s.zz <= 0.0 {
+            s = Sym3::iso(p);
+        }
+        let mut st = m.initial_state(&s);
+        st.z = Sym3::new(
+            -11.31353935961712,
+            16.104223290420084,
+            11.31353935961712 - 16.104223290420084,
+            -0.5362261960738623,
+        );
+        st.l = 0.9913731527817639;
+        let inc = Sym3::new(
+            0.0004611162411721615,
+            -0.0008023469878881568,
+            0.0,
+            0.0003907620539600263,
+        );
+        for _ in 0..6 {
+            if m.update(&mut s, &mut st, &inc).is_err() {
+                break;
+            }
+            assert!(s.mean() >= 0.0, "p = {}", s.mean());
+        }
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig { cases: 2000, failure_persistence: None, ..ProptestConfig::default() })]
         #[test]

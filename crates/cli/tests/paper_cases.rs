@@ -1,0 +1,152 @@
+//! The paper's cases at CI resolution (issue 7): the `*_ci.toml` twins in `cases/` run end to
+//! end through `geosph run` with the real records, and the outcomes are checked against physics,
+//! not against exact numbers:
+//!
+//! - elastic slope under Loma Prieta: the shear wave reaches the crest point A after the toe-side
+//!   point B by the travel time through the 10 m slope body, and the crest moves more;
+//! - liquefaction slope under San Fernando: r_u rises above 0.9 in the sand, the toe moves toward
+//!   the free side, and further with SANISAND-Sf than with the original SANISAND.
+//!
+//! The records are not part of the project: the tests read them from `GEOSPH_MOTION_PATH`, or
+//! from the shared folder beside this checkout, and are skipped (with a message) otherwise.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn records_path() -> Option<String> {
+    if let Ok(v) = std::env::var("GEOSPH_MOTION_PATH") {
+        if !v.is_empty() {
+            return Some(v);
+        }
+    }
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/motions");
+    if p.is_dir() {
+        Some(p.to_string_lossy().into_owned())
+    } else {
+        eprintln!(
+            "SKIPPED: no records folder at {} and GEOSPH_MOTION_PATH unset",
+            p.display()
+        );
+        None
+    }
+}
+
+fn case(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../cases")
+        .join(name)
+}
+
+/// Runs `geosph run CASE -o OUT -q` and returns the output folder.
+fn run(case_file: &Path, tag: &str, records: &str) -> PathBuf {
+    let out = std::env::temp_dir().join(format!("geosph-paper-{}-{tag}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let o = Command::new(env!("CARGO_BIN_EXE_geosph"))
+        .arg("run")
+        .arg(case_file)
+        .arg("-o")
+        .arg(&out)
+        .arg("-q")
+        .env("GEOSPH_MOTION_PATH", records)
+        .output()
+        .expect("cannot start geosph");
+    assert!(
+        o.status.success(),
+        "geosph run {} failed: {}",
+        case_file.display(),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    out
+}
+
+/// Column `col` of a probe CSV, with its time column.
+fn probe(out: &Path, name: &str, col: &str) -> (Vec<f64>, Vec<f64>) {
+    let text = std::fs::read_to_string(out.join("probes").join(format!("{name}.csv"))).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let k = header.iter().position(|h| *h == col).unwrap();
+    let (mut t, mut v) = (Vec::new(), Vec::new());
+    for l in lines {
+        let f: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+        t.push(f[0]);
+        v.push(f[k]);
+    }
+    (t, v)
+}
+
+fn engineering(out: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(v["status"], "completed");
+    v["engineering"].clone()
+}
+
+#[test]
+fn elastic_slope_waves_reach_the_crest_after_the_toe_by_the_slope_travel_time() {
+    let Some(records) = records_path() else {
+        return;
+    };
+    let out = run(
+        &case("elastic_slope_loma_prieta_ci.toml"),
+        "elastic",
+        &records,
+    );
+    let (t, va) = probe(&out, "A", "vx");
+    let (_, vb) = probe(&out, "B", "vx");
+    let n = va.len().min(vb.len());
+    let dt = t[1] - t[0];
+    // Lag of the best cross-correlation of the horizontal velocity at A against B.
+    let mut best = (f64::NEG_INFINITY, 0isize);
+    for lag in -100isize..=100 {
+        let mut s = 0.0;
+        for i in 0..n as isize {
+            let j = i + lag;
+            if j >= 0 && (j as usize) < n {
+                s += vb[i as usize] * va[j as usize];
+            }
+        }
+        if s > best.0 {
+            best = (s, lag);
+        }
+    }
+    let lag = best.1 as f64 * dt;
+    let peak = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let (pa, pb) = (peak(&va[..n]), peak(&vb[..n]));
+    println!("A lags B by {lag:.3} s; peak vx A {pa:.3} m/s, B {pb:.3} m/s");
+    // The wave climbs 10 m of slope body (Vs = 90.7 m/s) between the foundation level of B and
+    // the crest level of A: 0.110 s in 1D. Measured 0.102 s. The paths are two-dimensional
+    // (the crest point is 22 m from the face), so the band is ±45 % of the 1D time.
+    assert!((0.06..0.16).contains(&lag), "lag {lag} s");
+    // The soft slope body amplifies: the crest moves more than the foundation surface.
+    assert!(pa > pb, "peak at A {pa} not above B {pb}");
+    assert!(pb > 0.05, "B hardly moved: {pb} m/s");
+}
+
+#[test]
+fn liquefaction_slope_liquefies_and_spreads_further_with_the_semifluidised_model() {
+    let Some(records) = records_path() else {
+        return;
+    };
+    let sf = engineering(&run(&case("liquefaction_slope_ci.toml"), "sf", &records));
+    let dm = engineering(&run(
+        &case("liquefaction_slope_sanisand_ci.toml"),
+        "dm04",
+        &records,
+    ));
+    println!("SANISAND-Sf: {sf}\nSANISAND: {dm}");
+    // r_u above 0.9 in a tenth of the sand within the 8 s of shaking (the paper: from about 4 s
+    // at full resolution; this coarse twin measured 3.2 s).
+    let onset = sf["first_ru_09_tenth"]
+        .as_f64()
+        .expect("no liquefaction onset");
+    assert!(onset < 8.0);
+    assert!(dm["first_ru_09_any"].as_f64().is_some());
+    // The toe moves toward the free side (+x), further with SANISAND-Sf.
+    let toe_sf = sf["final_toe_displacement"].as_f64().unwrap();
+    let toe_dm = dm["final_toe_displacement"].as_f64().unwrap();
+    assert!(toe_sf > 0.0, "toe moved upslope: {toe_sf}");
+    assert!(
+        toe_sf > toe_dm,
+        "SANISAND-Sf {toe_sf} m not beyond SANISAND {toe_dm} m"
+    );
+}
