@@ -96,6 +96,12 @@ enum Command {
         #[arg(long)]
         plot: Option<PathBuf>,
     },
+    /// Draw the time-history figures (probes, toe, crest, r_u) of a run's output folder into
+    /// OUTDIR/plots (also done at the end of every run).
+    Plot {
+        /// Output folder of a run (holds probes/ and results.csv).
+        outdir: PathBuf,
+    },
     /// Write a commented template case file to start from.
     Init {
         /// Name of the new case (writes NAME.toml; default `case`).
@@ -175,6 +181,7 @@ fn main() -> ExitCode {
             json,
         } => bench_command(workload.as_deref(), steps, threads, scale, json),
         Command::Init { name, force } => init(name.as_deref(), force),
+        Command::Plot { outdir } => plot_command(&outdir),
         Command::Element { spec, output, plot } => {
             element(&spec, output.as_deref(), plot.as_deref())
         }
@@ -194,6 +201,27 @@ fn main() -> ExitCode {
             ExitCode::from(1)
         }
     }
+}
+
+fn plot_command(outdir: &Path) -> Result<(), Failure> {
+    if !outdir.is_dir() {
+        return Err(Failure::Input(format!(
+            "{}: not a folder (expected the output folder of a run)",
+            outdir.display()
+        )));
+    }
+    let written = geosph_io::history_plot::plot_histories(outdir)
+        .map_err(|e| Failure::Run(anyhow::anyhow!("{e}")))?;
+    if written.is_empty() {
+        return Err(Failure::Input(format!(
+            "{}: no probes/*.csv or results.csv to draw",
+            outdir.display()
+        )));
+    }
+    for w in &written {
+        eprintln!("plot written to {}", w.display());
+    }
+    Ok(())
 }
 
 fn load_plan(case: Option<&Path>) -> Result<Plan, Failure> {
@@ -272,6 +300,12 @@ fn run(
     )
     .with_context(|| format!("cannot write probe files into {}", dir.display()))
     .map_err(Failure::Run)?;
+    let mut field_plots = geosph_io::field_plot::FieldPlotter::new(
+        &dir,
+        &plan.name,
+        plan.output.plot_times.clone(),
+        dynamic_flags(&plan.stages),
+    );
     let mut engineering = geosph_io::engineering::EngineeringTracker::new(
         &dir,
         &plan.probes,
@@ -310,6 +344,7 @@ fn run(
             &mut snapshots,
             &mut probes,
             &mut engineering,
+            &mut field_plots,
             &mut progress,
         ]);
         sim.run(&plan.stages, &mut all)
@@ -375,6 +410,25 @@ fn run(
         .map_err(Failure::Run)?;
     let reports = result.map_err(|e| Failure::Run(e.into()))?;
     flush.map_err(|e| Failure::Run(anyhow::anyhow!("{e}")))?;
+    // The figures: time histories, and the final state of the model.
+    let mut figures = geosph_io::history_plot::plot_histories(&dir)
+        .map_err(|e| Failure::Run(anyhow::anyhow!("{e}")))?;
+    figures.extend(
+        geosph_io::field_plot::plot_state(
+            &sim,
+            &dir,
+            "final",
+            &format!("{} at t = {:.2} s", plan.name, sim.time),
+        )
+        .map_err(|e| Failure::Run(anyhow::anyhow!("{e}")))?,
+    );
+    if !quiet {
+        eprintln!(
+            "figures: {} PNG files in {}",
+            figures.len(),
+            dir.join("plots").display()
+        );
+    }
     if !quiet {
         for r in &reports {
             eprintln!(

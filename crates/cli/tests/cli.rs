@@ -161,6 +161,27 @@ fn run_writes_snapshots_probes_and_summary() {
     assert_eq!(rows[0][0], 0.0);
     // The pulse reached the top: the probe moved horizontally.
     assert!(rows.iter().any(|r| r[5].abs() > 1e-3), "no motion recorded");
+    // The figures drawn at the end of the run: histories and the final state, valid PNGs.
+    for f in [
+        "probes_velocity.png",
+        "probes_displacement.png",
+        "displacement_final.png",
+        "deviatoric_strain_final.png",
+    ] {
+        let bytes = std::fs::read(out.join("plots").join(f)).unwrap();
+        assert!(bytes.starts_with(b"\x89PNG"), "{f}");
+    }
+    // No saturated soil, no toe or crest probe: no r_u picture and no engineering figure.
+    assert!(!out.join("plots/ru_final.png").exists());
+    assert!(!out.join("plots/results.png").exists());
+    // `geosph plot` redraws the histories; a folder without results is a usage error.
+    std::fs::remove_file(out.join("plots/probes_velocity.png")).unwrap();
+    let o = geosph(&["plot", "tiny_out"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.join("plots/probes_velocity.png").exists());
+    let o = geosph(&["plot", "."], dir.path());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("no probes"), "{}", stderr(&o));
 }
 
 #[test]

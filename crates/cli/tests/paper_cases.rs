@@ -5,7 +5,8 @@
 //! - elastic slope under Loma Prieta: the shear wave reaches the crest point A after the toe-side
 //!   point B by the travel time through the 10 m slope body, and the crest moves more;
 //! - liquefaction slope under San Fernando: r_u rises above 0.9 in the sand, the toe moves toward
-//!   the free side, and further with SANISAND-Sf than with the original SANISAND.
+//!   the free side, and further with SANISAND-Sf than with the original SANISAND;
+//! - the site-column template: a finite surface motion and pore pressure up to liquefaction.
 //!
 //! The records are not part of the project: the tests read them from `GEOSPH_MOTION_PATH`, or
 //! from the shared folder beside this checkout, and are skipped (with a message) otherwise.
@@ -149,4 +150,24 @@ fn liquefaction_slope_liquefies_and_spreads_further_with_the_semifluidised_model
         toe_sf > toe_dm,
         "SANISAND-Sf {toe_sf} m not beyond SANISAND {toe_dm} m"
     );
+}
+
+#[test]
+fn site_column_template_shakes_and_builds_pore_pressure() {
+    let Some(records) = records_path() else {
+        return;
+    };
+    let out = run(&case("site_column_ci.toml"), "site", &records);
+    let e = engineering(&out);
+    println!("site column: {e}");
+    let (_, ax) = probe(&out, "surface", "ax");
+    let pga = ax.iter().fold(0.0f64, |m, a| m.max(a.abs())) / 9.81;
+    println!("surface PGA {pga:.3} g");
+    // The outcrop record has PGA 0.36 g; the soft saturated column transmits a finite, non-zero
+    // surface motion (neither a dead column nor an instability).
+    assert!(pga > 0.05 && pga < 3.0, "surface PGA {pga} g");
+    // The loose-to-critical Sendai-set sand builds excess pore pressure up to liquefaction
+    // (measured: r_u 0.98, first above 0.9 at 4.7 s of shaking).
+    let ru = e["max_ru"].as_f64().unwrap();
+    assert!(ru > 0.9, "max r_u {ru}");
 }

@@ -687,6 +687,11 @@ pub struct Output {
     /// Write snapshots during geostatic stages too (default true).
     #[serde(default = "default_true")]
     pub geostatic_snapshots: bool,
+    /// Times (s from the start of shaking) at which PNG pictures of the deformed model
+    /// (displacement, deviatoric strain, r_u) are drawn into `plots/`; the final state is
+    /// always drawn (default: none besides the final state).
+    #[serde(default)]
+    pub plot_times: Vec<f64>,
 }
 
 fn default_interval() -> f64 {
@@ -705,6 +710,7 @@ impl Default for Output {
             fields: None,
             boundary_particles: false,
             geostatic_snapshots: true,
+            plot_times: Vec::new(),
         }
     }
 }

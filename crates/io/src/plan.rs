@@ -1172,6 +1172,9 @@ fn build(ctx: &Ctx<'_>, case: Case, base_dir: &Path, stem: &str) -> Result<Plan,
     let ok = |k: &str| KeyPath::root("output").key(k);
     ctx.positive(ok("interval"), case.output.interval, "s")?;
     ctx.positive(ok("probe_interval"), case.output.probe_interval, "s")?;
+    for &t in &case.output.plot_times {
+        ctx.non_negative(ok("plot_times"), t)?;
+    }
 
     let model = ModelSpec {
         lattice,

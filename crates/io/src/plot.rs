@@ -37,6 +37,28 @@ fn register_font() -> Result<(), PlotError> {
     }
 }
 
+/// Registers the embedded font for drawing code outside this module.
+pub fn register_embedded_font() -> Result<(), PlotError> {
+    register_font()
+}
+
+/// Encodes an RGB buffer of `w × h` pixels as a PNG file at `path`.
+pub fn write_rgb_png(buf: &[u8], w: u32, h: u32, path: &Path) -> Result<(), PlotError> {
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, w, h);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_compression(png::Compression::Best);
+        enc.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
+        let mut writer = enc.write_header().map_err(draw_err)?;
+        writer.write_image_data(buf).map_err(draw_err)?;
+        writer.finish().map_err(draw_err)?;
+    }
+    std::fs::write(path, out)
+        .map_err(|e| PlotError(format!("cannot write {}: {e}", path.display())))
+}
+
 /// A plotting failure (drawing or writing the PNG).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("plot: {0}")]
