@@ -5,15 +5,9 @@
 //! stage with the real models and no input.
 //!
 //! (Loaded from a stress-free state instead, the same column settles with a row-alternating
-//! stress of about ±12 %: a zero-energy mode of the corrected-gradient operators excited by
-//! the loading transient, which neither the damping nor the stress divergence can see. That
-//! is why level ground starts from eq. 68; docs/results.md reports it.)
-//!
-//! Checked against the closed forms of a laterally confined column: vertical effective stress
-//! = buoyant overburden (eq. 68), horizontal / vertical = the stand-in's K0 (theory.md 7.2:
-//! sand 1 − sin φ_cs = 0.483, clay ν/(1−ν) = 0.429, bedrock 0.333), pore pressure hydrostatic;
-//! and the model at rest after the switch, with SANISAND's cone centred on the stress ratio and
-//! MCC's p_c from the OCR (theory.md 7.3).
+//! stress of ±10 to ±18 % in the sand at 0.5 m: a zero-energy mode of the corrected-gradient
+//! operators excited by the loading transient, which neither the damping nor the stress
+//! divergence can see. That is why level ground starts from eq. 68; docs/results.md reports it.)
 
 use geosph_materials::AnyState;
 use geosph_sph::Simulation;
