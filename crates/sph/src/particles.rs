@@ -75,43 +75,11 @@ pub struct Particles {
     pub model_state: Vec<AnyState>,
 }
 
-impl Particles {
-    /// Releases the spare capacity left by pushing particles one by one (up to half of
-    /// each array), once the particle set is complete.
-    pub fn shrink_to_fit(&mut self) {
-        macro_rules! shrink {
-            ($($f:ident),*) => { $(self.$f.shrink_to_fit();)* };
-        }
-        shrink!(
-            id,
-            position,
-            reference_position,
-            displacement,
-            velocity_half,
-            velocity,
-            acceleration,
-            stress,
-            pore_pressure,
-            pore_pressure_ref,
-            vertical_stress_ref,
-            porosity,
-            hydraulic,
-            external_force,
-            volume,
-            mass,
-            density,
-            material,
-            strain,
-            model_state
-        );
-    }
-
-    /// Bytes held by the particle arrays (capacities, so what the allocator holds).
-    pub fn bytes(&self) -> usize {
-        macro_rules! sum {
-            ($($f:ident),*) => { 0 $(+ crate::capacity_bytes(&self.$f))* };
-        }
-        sum!(
+/// Calls the macro `$m` with the name of every column of [`Particles`] (one list, so that a new
+/// column cannot be forgotten by one of the whole-array operations).
+macro_rules! particle_columns {
+    ($m:ident) => {
+        $m!(
             id,
             position,
             reference_position,
@@ -133,6 +101,25 @@ impl Particles {
             strain,
             model_state
         )
+    };
+}
+
+impl Particles {
+    /// Releases the spare capacity left by pushing particles one by one (up to half of
+    /// each array), once the particle set is complete.
+    pub fn shrink_to_fit(&mut self) {
+        macro_rules! shrink {
+            ($($f:ident),*) => { $(self.$f.shrink_to_fit();)* };
+        }
+        particle_columns!(shrink);
+    }
+
+    /// Bytes held by the particle arrays (capacities, so what the allocator holds).
+    pub fn bytes(&self) -> usize {
+        macro_rules! sum {
+            ($($f:ident),*) => { 0 $(+ crate::capacity_bytes(&self.$f))* };
+        }
+        particle_columns!(sum)
     }
 
     /// Total number of particles (real and boundary).
