@@ -228,6 +228,14 @@ fn level_strip_with_free_field_sides_moves_like_the_free_field() {
     // velocity of the free-field column's surface.
     use geosph_motion::{Accelerogram, Format, Processing, Units, process};
     let path = motions_folder().join("RSN763_LOMAP_GIL067.AT2");
+    if !path.is_file() {
+        // The records are not part of the project (users download them).
+        eprintln!(
+            "SKIPPED: {} not found (set GEOSPH_MOTION_PATH)",
+            path.display()
+        );
+        return;
+    }
     let full =
         Accelerogram::read(&path, Format::At2, Units::G).expect("the shared Loma Prieta record");
     let (a, b) = ((2.0 / full.dt) as usize, (6.0 / full.dt) as usize);
