@@ -679,12 +679,7 @@ impl ConstitutiveModel for Sanisand {
             let (k1, _) = self.plastic_rate(&x, &alpha_in, &d);
             let (k2, _) = self.plastic_rate(&(x + k1), &alpha_in, &d);
             let mut y = x + (k1 + k2) * 0.5;
-            // Mixed relative/absolute tolerance: relative to the stress, but never tighter
-            // than STOL x 0.1 p_at (1 Pa at the default STOL). Near the p floor (liquefied
-            // sand) a purely relative test can hold the substep at dt_min, so the update runs
-            // out of substeps (the 1.25 m liquefaction slope stopped so at t = 26 s, with a
-            // 500 Pa floor).
-            let scale = y.sigma.norm().max(0.1 * self.params.p_at);
+            let scale = y.sigma.norm().max(500.0);
             let err = (k2.sigma - k1.sigma).norm() / (2.0 * scale);
             if !err.is_finite() {
                 return Err(MaterialError::NonFinite {
