@@ -392,7 +392,7 @@ impl Simulation {
                             model.update(&mut sc, state, &sign::to_model(de))
                         };
                         *stress = sign::from_model(sc) + start.jaumann_increment(k.spin, dt);
-                        result.err().map(|e| (i, e))
+                        result.err().map(|e| (i, e, start, de))
                     },
                 )
                 .reduce_with(|a, b| match (a, b) {
@@ -403,13 +403,17 @@ impl Simulation {
                 .flatten()
         };
         lap(&mut t, &mut self.work.timings.constitutive);
-        if let Some((i, source)) = failure {
+        if let Some((i, source, start, de)) = failure {
             let p = &self.particles;
+            // The state the update started from, for the report (the model reports why).
             return Err(SimulationError::Material {
                 time: self.time,
                 particle: p.id[i],
                 x: p.position[i].x,
                 y: p.position[i].y,
+                mean_stress: 0.0 - start.mean(),
+                deviatoric_stress: start.von_mises(),
+                strain_increment: de.norm(),
                 source,
             });
         }

@@ -126,7 +126,7 @@ pub enum SimulationError {
     },
     /// A constitutive update failed.
     #[error(
-        "stress update failed at t = {time:.6} s for particle {particle} at ({x:.3}, {y:.3}) m: {source}"
+        "stress update failed at t = {time:.6} s for particle {particle} at ({x:.3}, {y:.3}) m, starting from p' = {mean_stress:.4e} Pa, q = {deviatoric_stress:.4e} Pa under a strain increment of norm {strain_increment:.3e}: {source}"
     )]
     Material {
         /// Simulated time, s.
@@ -137,6 +137,12 @@ pub enum SimulationError {
         x: f64,
         /// Position y, m.
         y: f64,
+        /// Mean effective stress at the start of the increment (compression positive), Pa.
+        mean_stress: f64,
+        /// Deviatoric (von Mises) stress q at the start of the increment, Pa.
+        deviatoric_stress: f64,
+        /// Norm of the strain increment that failed (–).
+        strain_increment: f64,
         /// Cause.
         source: MaterialError,
     },

@@ -79,3 +79,40 @@ fn gravity_column_settles_to_the_overburden_stress_and_stays_at_rest() {
     );
     assert!(reports[1].max_speed < 1e-5, "{}", reports[1].max_speed);
 }
+
+#[test]
+fn a_failed_stress_update_reports_where_and_from_which_state() {
+    // A SANISAND column allowed a single substep per update, loaded by gravity with its own
+    // model: the first plastic increment cannot be integrated, and the error must say when,
+    // which particle, where, and from which stress and strain increment (so that the point can
+    // be replayed in an element test).
+    use geosph_materials::{AnyModel, Sanisand, SanisandParams};
+    let mut params = SanisandParams::toyoura(0.8);
+    params.numerics.max_substeps = 1;
+    let mut spec = column(4, 10, 0.5, FREE_SLIP, FIXED, 9.81, None);
+    spec.materials[0].model = AnyModel::Sanisand(Sanisand { params, sf: None });
+    spec.materials[0].density = 2000.0;
+    let mut sim = Simulation::build(spec).unwrap();
+    let stages = [Stage {
+        name: "load".into(),
+        kind: StageKind::Geostatic {
+            elastic_initialisation: false,
+            damping: 10.0,
+            equilibrium: None,
+        },
+        duration: 1.0,
+        stabilisation: StabilisationParams::default(),
+    }];
+    let err = sim.run(&stages, &mut NoObserver).unwrap_err().to_string();
+    println!("{err}");
+    for part in [
+        "stress update failed at t =",
+        "for particle",
+        "starting from p' =",
+        "q =",
+        "strain increment of norm",
+        "substeps",
+    ] {
+        assert!(err.contains(part), "`{part}` missing from: {err}");
+    }
+}
