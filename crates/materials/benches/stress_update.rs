@@ -7,30 +7,15 @@
 use criterion::{Criterion, black_box, criterion_main};
 use geosph_core::Sym3;
 use geosph_materials::{
-    ConstitutiveModel, Mcc, MccParams, Sanisand, SanisandNumerics, SanisandParams, SemifluidParams,
+    ConstitutiveModel, Mcc, MccParams, Sanisand, SanisandParams, SemifluidParams,
 };
 
 fn liquefiable_sf() -> Sanisand {
     Sanisand {
         params: SanisandParams {
-            g0: 125.0,
-            nu: 0.05,
-            m_c: 1.25,
-            c: 0.712,
-            lambda_c: 0.019,
-            e_c_ref: 0.934,
-            xi: 0.7,
-            m: 0.01,
-            h0: 7.05,
-            c_h: 0.968,
-            n_b: 1.1,
-            a0: 0.704,
-            n_d: 3.5,
             z_max: 30.0,
             c_z: 3000.0,
-            p_at: 101_325.0,
-            void_ratio: 0.81,
-            numerics: SanisandNumerics::default(),
+            ..SanisandParams::toyoura(0.81)
         },
         sf: Some(SemifluidParams {
             x: 20.0,

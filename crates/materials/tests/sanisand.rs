@@ -2,32 +2,11 @@
 //! Dafalias & Manzari (2004).
 
 use geosph_core::Sym3;
-use geosph_materials::{
-    ConstitutiveModel, Sanisand, SanisandNumerics, SanisandParams, SanisandState,
-};
+use geosph_materials::{ConstitutiveModel, Sanisand, SanisandParams, SanisandState};
 
 fn toyoura(e0: f64) -> Sanisand {
     Sanisand {
-        params: SanisandParams {
-            g0: 125.0,
-            nu: 0.05,
-            m_c: 1.25,
-            c: 0.712,
-            lambda_c: 0.019,
-            e_c_ref: 0.934,
-            xi: 0.7,
-            m: 0.01,
-            h0: 7.05,
-            c_h: 0.968,
-            n_b: 1.1,
-            a0: 0.704,
-            n_d: 3.5,
-            z_max: 4.0,
-            c_z: 600.0,
-            p_at: 101_325.0,
-            void_ratio: e0,
-            numerics: SanisandNumerics::default(),
-        },
+        params: SanisandParams::toyoura(e0),
         sf: None,
     }
 }
