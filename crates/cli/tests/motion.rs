@@ -1,27 +1,9 @@
 //! `geosph motion info` and `geosph motion plot` on the real records and on bad files.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
-/// The folder(s) of the real records: `GEOSPH_MOTION_PATH` if set, else the shared folder
-/// beside this checkout; `None` (with a message) when the default folder is absent.
-fn records_path() -> Option<String> {
-    if let Ok(v) = std::env::var("GEOSPH_MOTION_PATH") {
-        if !v.is_empty() {
-            return Some(v);
-        }
-    }
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/motions");
-    if p.is_dir() {
-        Some(p.to_string_lossy().into_owned())
-    } else {
-        eprintln!(
-            "SKIPPED: no records folder at {} and GEOSPH_MOTION_PATH unset",
-            p.display()
-        );
-        None
-    }
-}
+use geosph_testdata::records_path;
 
 fn geosph(args: &[&str], dir: &Path, search: Option<&str>) -> Output {
     let mut c = Command::new(env!("CARGO_BIN_EXE_geosph"));

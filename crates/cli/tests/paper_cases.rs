@@ -14,23 +14,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-fn records_path() -> Option<String> {
-    if let Ok(v) = std::env::var("GEOSPH_MOTION_PATH") {
-        if !v.is_empty() {
-            return Some(v);
-        }
-    }
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/motions");
-    if p.is_dir() {
-        Some(p.to_string_lossy().into_owned())
-    } else {
-        eprintln!(
-            "SKIPPED: no records folder at {} and GEOSPH_MOTION_PATH unset",
-            p.display()
-        );
-        None
-    }
-}
+use geosph_testdata::records_path;
 
 fn case(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

@@ -7,25 +7,7 @@ use geosph_io::motion_spec::{
 use geosph_motion::{Component, STANDARD_GRAVITY, Scaling, Site, VelocityHistory};
 use std::path::{Path, PathBuf};
 
-/// The search path of the real records: `GEOSPH_MOTION_PATH` if set, else the shared folder
-/// beside this checkout; `None` (with a message) when neither holds them.
-fn records_path() -> Option<String> {
-    if let Ok(v) = std::env::var("GEOSPH_MOTION_PATH") {
-        if !v.is_empty() {
-            return Some(v);
-        }
-    }
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/motions");
-    if p.is_dir() {
-        Some(p.to_string_lossy().into_owned())
-    } else {
-        eprintln!(
-            "SKIPPED: no records folder at {} and GEOSPH_MOTION_PATH unset",
-            p.display()
-        );
-        None
-    }
-}
+use geosph_testdata::records_path;
 
 /// A fresh folder under the system's temporary folder, removed when dropped.
 struct TempDir(PathBuf);

@@ -210,15 +210,6 @@ fn stages(shake: f64) -> [Stage; 2] {
     ]
 }
 
-/// The folder of the shared ground-motion records: `GEOSPH_MOTION_PATH` (its first entry), or
-/// the project's sibling folder `../shared/motions`.
-fn motions_folder() -> std::path::PathBuf {
-    match std::env::var("GEOSPH_MOTION_PATH") {
-        Ok(v) if !v.is_empty() => std::path::PathBuf::from(v.split(':').next().unwrap()),
-        _ => std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/motions"),
-    }
-}
-
 #[test]
 fn level_strip_with_free_field_sides_moves_like_the_free_field() {
     // V7, first part: a 30 m wide level strip, 10 m soft layer over 10 m of foundation, dx =
@@ -227,15 +218,10 @@ fn level_strip_with_free_field_sides_moves_like_the_free_field() {
     // low-passed at the resolvable 9 Hz. Every surface point across the width must see the peak
     // velocity of the free-field column's surface.
     use geosph_motion::{Accelerogram, Format, Processing, Units, process};
-    let path = motions_folder().join("RSN763_LOMAP_GIL067.AT2");
-    if !path.is_file() {
-        // The records are not part of the project (users download them).
-        eprintln!(
-            "SKIPPED: {} not found (set GEOSPH_MOTION_PATH)",
-            path.display()
-        );
+    let Some(folder) = geosph_testdata::records_folder() else {
         return;
-    }
+    };
+    let path = folder.join("RSN763_LOMAP_GIL067.AT2");
     let full =
         Accelerogram::read(&path, Format::At2, Units::G).expect("the shared Loma Prieta record");
     let (a, b) = ((2.0 / full.dt) as usize, (6.0 / full.dt) as usize);

@@ -96,20 +96,7 @@ pub const RECORDS: [Expected; 11] = [
     },
 ];
 
-/// The search path for the records: `GEOSPH_MOTION_PATH` if set, else the shared folder beside
-/// this checkout (`../shared/motions` from the repository root).
-pub fn search_path() -> (String, bool) {
-    match std::env::var(MOTION_PATH_VAR) {
-        Ok(v) if !v.is_empty() => (v, true),
-        _ => (
-            PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-                .join("../../../shared/motions")
-                .to_string_lossy()
-                .into_owned(),
-            false,
-        ),
-    }
-}
+pub use geosph_testdata::search_path;
 
 /// Every record of the table, resolved along the search path; `None` (with a printed
 /// message) only when the default folder is absent and the variable is unset. A set variable
