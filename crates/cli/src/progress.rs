@@ -128,7 +128,7 @@ pub fn equilibrium_report(sim: &Simulation, stage: &Stage, report: &StageReport)
                 continue;
             }
             let s = p.stress[i];
-            let mean = -(s.xx + s.yy + s.zz) / 3.0;
+            let mean = -s.mean();
             n += 1;
             lo = lo.min(mean);
             hi = hi.max(mean);

@@ -3,9 +3,9 @@
 //! (plotters, bitmap backend, embedded font), so a run's figures need no post-processor.
 //!
 //! The fields an engineer reads after shaking: displacement magnitude, the accumulated
-//! deviatoric strain `ε_q = √(2/3 e:e)` of the total strain since the start of shaking (the
-//! plastic part dominates wherever it is large; the elastic part is below 0.1 % in these soils),
-//! and the excess pore pressure ratio `r_u`.
+//! deviatoric strain `ε_q = √(2/3 e:e)` of the total strain since the start of shaking (plastic
+//! strain is not stored; the elastic part is of order q / 3G, a few hundredths of a per cent in
+//! sand and up to about half a per cent in soft clay), and the excess pore pressure ratio `r_u`.
 
 use crate::output::excess_ratio;
 use crate::plot::{FONT_FAMILY, PlotError};

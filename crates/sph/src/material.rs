@@ -88,7 +88,15 @@ impl Material {
         (self.moduli(stress, state).constrained() / density).sqrt()
     }
 
-    /// Skeleton P-wave speed of the material's geostatic stand-in (theory.md 7.2), m/s.
+    /// Tangent moduli of the material's geostatic stand-in (theory.md 7.2) at a
+    /// tension-positive solver stress.
+    #[inline]
+    pub fn initialisation_moduli(&self, stress: &Sym3, state: &AnyState) -> ElasticModuli {
+        self.model
+            .initialisation_moduli(&sign::to_model(*stress), state)
+    }
+
+    /// Skeleton P-wave speed of the material's geostatic stand-in, m/s.
     #[inline]
     pub fn initialisation_p_wave_speed(
         &self,
@@ -96,10 +104,7 @@ impl Material {
         state: &AnyState,
         density: f64,
     ) -> f64 {
-        let m = self
-            .model
-            .initialisation_moduli(&sign::to_model(*stress), state);
-        (m.constrained() / density).sqrt()
+        (self.initialisation_moduli(stress, state).constrained() / density).sqrt()
     }
 
     /// Shear wave speed `sqrt(G/ρ)`, m/s.
