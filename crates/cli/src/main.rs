@@ -1,7 +1,8 @@
 //! `geosph`: SPH for large deformation of saturated soils under earthquake loading.
 //!
 //! A thin command-line layer over `geosph-io` (case files, output) and `geosph-sph` (the
-//! solver). Exit codes: 0 success, 1 the run failed, 2 bad input.
+//! solver). Exit codes: 0 success, 1 the run failed, 2 bad input, 130 interrupted (a
+//! checkpoint was written; `geosph resume` continues).
 
 /// `println!` that never panics: a closed pipe (`geosph check CASE | head`) ends the output
 /// quietly instead of aborting the program.
@@ -14,19 +15,16 @@ macro_rules! outln {
 
 mod bench;
 mod progress;
+mod run;
 
 use anyhow::Context;
 use clap::{Parser, Subcommand};
-use geosph_io::output::{ProbeWriter, SnapshotWriter, dynamic_flags};
-use geosph_io::summary::{Summary, stage_summary};
 use geosph_io::{InputError, Plan};
 use geosph_motion as motion;
-use geosph_sph::observer::Observers;
 use geosph_sph::stage::StageKind;
 use geosph_sph::{Simulation, SimulationError};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::time::Instant;
 
 /// Cost of one (real + boundary) particle-step of an elastic model, measured on the quickstart
 /// case on the reference 2-core machine (970 ns with 1 thread, 670 ns with 2); used only for
@@ -59,6 +57,28 @@ enum Command {
         /// Only print errors.
         #[arg(short, long)]
         quiet: bool,
+        /// Write a checkpoint every so much simulated time (`0.5s`) or wall-clock time
+        /// (`10min`), or `off`; Ctrl-C / SIGTERM always write one.
+        #[arg(long, default_value = run::DEFAULT_CHECKPOINT_EVERY)]
+        checkpoint_every: String,
+    },
+    /// Continue an interrupted or killed run from the newest usable checkpoint in its output
+    /// folder; snapshots, probe and results files continue without gaps or duplicates.
+    Resume {
+        /// Output folder of the run.
+        outdir: PathBuf,
+        /// The case file, if it has moved since the run started (it must be the same case).
+        #[arg(long)]
+        case: Option<PathBuf>,
+        /// Worker threads (default: all cores; results do not depend on it).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Only print errors.
+        #[arg(short, long)]
+        quiet: bool,
+        /// Checkpoint schedule from here on (as for `run`).
+        #[arg(long, default_value = run::DEFAULT_CHECKPOINT_EVERY)]
+        checkpoint_every: String,
     },
     /// Time the standard performance workloads (output off) and print particle-steps per second.
     Bench {
@@ -152,9 +172,13 @@ struct MotionInput {
 }
 
 /// Errors sorted by exit code.
-enum Failure {
+pub(crate) enum Failure {
+    /// Bad input: exit code 2.
     Input(String),
+    /// The run failed: exit code 1.
     Run(anyhow::Error),
+    /// Stopped by a signal after writing a checkpoint: exit code 130.
+    Interrupted,
 }
 
 impl From<InputError> for Failure {
@@ -171,7 +195,21 @@ fn main() -> ExitCode {
             output,
             threads,
             quiet,
-        } => run(case.as_deref(), output.as_deref(), threads, quiet),
+            checkpoint_every,
+        } => run_command(
+            case.as_deref(),
+            output.as_deref(),
+            threads,
+            quiet,
+            &checkpoint_every,
+        ),
+        Command::Resume {
+            outdir,
+            case,
+            threads,
+            quiet,
+            checkpoint_every,
+        } => resume_command(&outdir, case.as_deref(), threads, quiet, &checkpoint_every),
         Command::Check { case } => check(&case),
         Command::Bench {
             workload,
@@ -200,6 +238,7 @@ fn main() -> ExitCode {
             eprintln!("error: {e:#}");
             ExitCode::from(1)
         }
+        Err(Failure::Interrupted) => ExitCode::from(run::EXIT_INTERRUPTED),
     }
 }
 
@@ -224,7 +263,7 @@ fn plot_command(outdir: &Path) -> Result<(), Failure> {
     Ok(())
 }
 
-fn load_plan(case: Option<&Path>) -> Result<Plan, Failure> {
+pub(crate) fn load_plan(case: Option<&Path>) -> Result<Plan, Failure> {
     match case {
         Some(path) => Ok(geosph_io::load(path)?),
         None => Ok(geosph_io::plan::from_text(
@@ -236,7 +275,7 @@ fn load_plan(case: Option<&Path>) -> Result<Plan, Failure> {
     }
 }
 
-fn build(plan: &Plan) -> Result<Simulation, Failure> {
+pub(crate) fn build(plan: &Plan) -> Result<Simulation, Failure> {
     Simulation::build(plan.model.clone()).map_err(|e| match e {
         SimulationError::Invalid(msg) => {
             Failure::Input(format!("{}: {msg}", plan.source.display()))
@@ -258,205 +297,47 @@ fn set_threads(threads: Option<usize>) -> Result<usize, Failure> {
     Ok(rayon::current_num_threads())
 }
 
-fn run(
+fn run_command(
     case: Option<&Path>,
     output: Option<&Path>,
     threads: Option<usize>,
     quiet: bool,
+    checkpoint_every: &str,
 ) -> Result<(), Failure> {
+    let checkpoint_every = run::CheckpointEvery::parse(checkpoint_every).map_err(Failure::Input)?;
     let threads = set_threads(threads)?;
     let plan = load_plan(case)?;
-    let mut sim = build(&plan)?;
     let dir = plan.output_dir(output);
-    std::fs::create_dir_all(&dir)
-        .with_context(|| format!("cannot create the output folder {}", dir.display()))
-        .map_err(Failure::Run)?;
-    let fields = plan
-        .output
-        .fields
-        .clone()
-        .unwrap_or_else(|| geosph_io::case::Field::ALL.to_vec());
-    let geostatic: Vec<bool> = plan
-        .stages
-        .iter()
-        .map(|s| matches!(s.kind, StageKind::Geostatic { .. }))
-        .collect();
-    let mut snapshots = SnapshotWriter::new(
-        &dir,
-        &plan.name,
-        plan.output.interval,
-        fields,
-        plan.output.boundary_particles,
-        plan.output.geostatic_snapshots,
-        geostatic,
+    run::run(
+        plan,
+        case.map(Path::to_path_buf),
+        dir,
+        run::RunOptions {
+            threads,
+            quiet,
+            checkpoint_every,
+        },
     )
-    .with_context(|| format!("cannot write into {}", dir.display()))
-    .map_err(Failure::Run)?;
-    let mut probes = ProbeWriter::new(
-        &dir,
-        &plan.probes,
-        plan.output.probe_interval,
-        dynamic_flags(&plan.stages),
+}
+
+fn resume_command(
+    outdir: &Path,
+    case: Option<&Path>,
+    threads: Option<usize>,
+    quiet: bool,
+    checkpoint_every: &str,
+) -> Result<(), Failure> {
+    let checkpoint_every = run::CheckpointEvery::parse(checkpoint_every).map_err(Failure::Input)?;
+    let threads = set_threads(threads)?;
+    run::resume(
+        outdir.to_path_buf(),
+        case,
+        run::RunOptions {
+            threads,
+            quiet,
+            checkpoint_every,
+        },
     )
-    .with_context(|| format!("cannot write probe files into {}", dir.display()))
-    .map_err(Failure::Run)?;
-    let mut field_plots = geosph_io::field_plot::FieldPlotter::new(
-        &dir,
-        &plan.name,
-        plan.output.plot_times.clone(),
-        dynamic_flags(&plan.stages),
-    );
-    let mut engineering = geosph_io::engineering::EngineeringTracker::new(
-        &dir,
-        &plan.probes,
-        plan.output.probe_interval,
-        dynamic_flags(&plan.stages),
-    );
-    let n_total = sim.particles.len();
-    if !quiet {
-        eprintln!(
-            "geosph {}: case `{}` ({}), {} particles + {} boundary particles, {} thread(s)",
-            env!("CARGO_PKG_VERSION"),
-            plan.name,
-            plan.source.display(),
-            sim.particles.n_real,
-            n_total - sim.particles.n_real,
-            threads
-        );
-        eprintln!("output: {}", dir.display());
-        if let Some((m, _)) = &plan.model.base_motion {
-            eprintln!(
-                "motion: {}",
-                geosph_io::motion_spec::describe_motion(
-                    m,
-                    plan.model.seismic.compliant_base.is_some()
-                )
-            );
-        }
-        for b in &sim.boundaries {
-            eprintln!("boundary: {}", b.describe());
-        }
-    }
-    let mut progress = progress::Progress::new(&plan.stages, quiet);
-    let start = Instant::now();
-    let result = {
-        let mut all = Observers(vec![
-            &mut snapshots,
-            &mut probes,
-            &mut engineering,
-            &mut field_plots,
-            &mut progress,
-        ]);
-        sim.run(&plan.stages, &mut all)
-    };
-    let wall = start.elapsed().as_secs_f64();
-    progress.finish();
-    if !quiet {
-        let t = &sim.work.timings;
-        let phases = [
-            ("neighbours", t.grid + t.neighbours),
-            ("correction", t.correction),
-            ("stress prep", t.stress_prep),
-            ("momentum", t.momentum),
-            ("kinematics", t.kinematics),
-            ("constitutive", t.constitutive),
-            ("boundaries", t.boundaries),
-            ("integration", t.integration),
-        ];
-        let total: f64 = phases.iter().map(|p| p.1).sum::<f64>().max(1e-12);
-        let list: Vec<String> = phases
-            .iter()
-            .map(|(n, v)| format!("{n} {v:.1} s ({:.0} %)", 100.0 * v / total))
-            .collect();
-        eprintln!("time per phase: {}", list.join(", "));
-    }
-    let flush = probes.flush().and(engineering.flush());
-    let counts = sim.particles_per_material();
-    let (status, error, stages) = match &result {
-        Ok(reports) => (
-            "completed",
-            None,
-            reports.iter().map(stage_summary).collect(),
-        ),
-        Err(e) => ("failed", Some(e.to_string()), Vec::new()),
-    };
-    let summary = Summary {
-        geosph_version: env!("CARGO_PKG_VERSION").into(),
-        case: plan.name.clone(),
-        status: status.into(),
-        error,
-        particles: sim.particles.n_real,
-        boundary_particles: n_total - sim.particles.n_real,
-        particles_per_material: sim
-            .materials
-            .iter()
-            .zip(&counts)
-            .map(|(m, &c)| (m.name.clone(), c))
-            .collect(),
-        steps: sim.step,
-        simulated_time: sim.time,
-        stages,
-        wall_time: wall,
-        threads,
-        particle_steps_per_second: n_total as f64 * sim.step as f64 / wall.max(1e-9),
-        snapshots: snapshots.count(),
-        probes: plan.probes.iter().map(|p| p.name.clone()).collect(),
-        engineering: engineering.summary.clone(),
-    };
-    let summary_path = dir.join("summary.json");
-    summary
-        .write(&summary_path)
-        .with_context(|| format!("cannot write {}", summary_path.display()))
-        .map_err(Failure::Run)?;
-    let reports = result.map_err(|e| Failure::Run(e.into()))?;
-    flush.map_err(|e| Failure::Run(anyhow::anyhow!("{e}")))?;
-    // The figures: time histories, and the final state of the model.
-    let mut figures = geosph_io::history_plot::plot_histories(&dir)
-        .map_err(|e| Failure::Run(anyhow::anyhow!("{e}")))?;
-    figures.extend(
-        geosph_io::field_plot::plot_state(
-            &sim,
-            &dir,
-            "final",
-            &format!("{} at t = {:.2} s", plan.name, sim.time),
-        )
-        .map_err(|e| Failure::Run(anyhow::anyhow!("{e}")))?,
-    );
-    if !quiet {
-        eprintln!(
-            "figures: {} PNG files in {}",
-            figures.len(),
-            dir.join("plots").display()
-        );
-    }
-    if !quiet {
-        for r in &reports {
-            eprintln!(
-                "stage `{}`: {} steps, t = {:.3} → {:.3} s, ended by {}, final KE ratio {:.2e}, max speed {:.2e} m/s",
-                r.name,
-                r.steps,
-                r.start_time,
-                r.end_time,
-                if r.end == geosph_sph::stage::StageEnd::Equilibrium {
-                    "equilibrium"
-                } else {
-                    "duration"
-                },
-                r.kinetic_energy_ratio,
-                r.max_speed
-            );
-        }
-        eprintln!(
-            "done: {} steps in {:.1} s ({:.2e} particle-steps/s); {} snapshots in {}; summary in {}",
-            sim.step,
-            wall,
-            summary.particle_steps_per_second,
-            snapshots.count(),
-            snapshots.pvd_path().display(),
-            summary_path.display()
-        );
-    }
-    Ok(())
 }
 
 fn check(case: &Path) -> Result<(), Failure> {

@@ -35,6 +35,8 @@ pub struct Progress {
     start: Instant,
     last_line: Instant,
     last_fraction: f64,
+    /// Step counter at the first view (a resumed run starts past zero).
+    first_step: Option<u64>,
 }
 
 const TICKS: u64 = 10_000;
@@ -66,6 +68,18 @@ impl Progress {
             start: Instant::now(),
             last_line: Instant::now(),
             last_fraction: 0.0,
+            first_step: None,
+        }
+    }
+
+    /// Prints a line above the bar (or plainly without one).
+    pub fn note(&self, text: &str) {
+        if self.quiet {
+            return;
+        }
+        match &self.bar {
+            Some(b) => b.suspend(|| eprintln!("{text}")),
+            None => eprintln!("{text}"),
         }
     }
 
@@ -163,7 +177,8 @@ impl Observer for Progress {
         let done = self.stage_offsets[view.stage] + view.stage_time;
         let fraction = (done / self.total).clamp(0.0, 1.0);
         let elapsed = self.start.elapsed().as_secs_f64();
-        let rate = view.step as f64 / elapsed.max(1e-9);
+        let first = *self.first_step.get_or_insert(view.step);
+        let rate = (view.step - first) as f64 / elapsed.max(1e-9);
         let eta = if fraction > 0.0 {
             elapsed * (1.0 - fraction) / fraction
         } else {

@@ -8,6 +8,7 @@
 //! specification for the conventions implemented here.
 
 pub mod constants;
+pub mod persist;
 pub mod sign;
 pub mod sym3;
 pub mod vec2;

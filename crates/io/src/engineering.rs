@@ -15,6 +15,7 @@
 
 use crate::output::excess_ratio;
 use geosph_core::Vec2;
+use geosph_core::persist::{Decoder, Encoder};
 use geosph_sph::Simulation;
 use geosph_sph::observer::{Observer, ObserverError, StepView};
 use geosph_sph::particles::Hydraulic;
@@ -121,6 +122,56 @@ impl Observer for EngineeringTracker {
                 .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
             self.writer = Some((w, path));
         }
+        Ok(())
+    }
+
+    fn save_state(&mut self, e: &mut Encoder) -> Result<(), ObserverError> {
+        e.put(&self.toe_particle);
+        e.put(&self.crest_particle);
+        e.put(&self.active);
+        e.put(&self.shaking_start);
+        e.f64(self.next_time);
+        let len = match &mut self.writer {
+            Some((w, path)) => Some(crate::output::flushed_len(w, path)?),
+            None => None,
+        };
+        e.put(&len);
+        let s = &self.summary;
+        for v in [
+            s.max_toe_displacement,
+            s.final_toe_displacement,
+            s.max_crest_settlement,
+            s.first_ru_09_any,
+            s.first_ru_09_tenth,
+            s.max_ru,
+        ] {
+            e.put(&v);
+        }
+        Ok(())
+    }
+
+    fn restore_state(&mut self, d: &mut Decoder<'_>) -> Result<(), ObserverError> {
+        self.toe_particle = d.get()?;
+        self.crest_particle = d.get()?;
+        self.active = d.get()?;
+        self.shaking_start = d.get()?;
+        self.next_time = d.get()?;
+        let len: Option<u64> = d.get()?;
+        self.writer = match len {
+            Some(len) => {
+                let path = self.dir.join("results.csv");
+                Some((crate::output::reopen_at(&path, len)?, path))
+            }
+            None => None,
+        };
+        self.summary = EngineeringSummary {
+            max_toe_displacement: d.get()?,
+            final_toe_displacement: d.get()?,
+            max_crest_settlement: d.get()?,
+            first_ru_09_any: d.get()?,
+            first_ru_09_tenth: d.get()?,
+            max_ru: d.get()?,
+        };
         Ok(())
     }
 

@@ -264,6 +264,26 @@ impl geosph_sph::observer::Observer for FieldPlotter {
         Ok(())
     }
 
+    fn save_state(
+        &mut self,
+        e: &mut geosph_core::persist::Encoder,
+    ) -> Result<(), geosph_sph::observer::ObserverError> {
+        e.put(&self.next);
+        e.put(&self.active);
+        e.put(&self.start);
+        Ok(())
+    }
+
+    fn restore_state(
+        &mut self,
+        d: &mut geosph_core::persist::Decoder<'_>,
+    ) -> Result<(), geosph_sph::observer::ObserverError> {
+        self.next = d.get()?;
+        self.active = d.get()?;
+        self.start = d.get()?;
+        Ok(())
+    }
+
     fn observe(
         &mut self,
         view: &geosph_sph::observer::StepView<'_>,

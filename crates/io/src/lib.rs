@@ -5,6 +5,7 @@
 //! The case file is parsed once here, at the edge; the solver only receives typed values.
 
 pub mod case;
+pub mod checkpoint;
 pub mod element_spec;
 pub mod engineering;
 pub mod error;

@@ -5,6 +5,7 @@ use crate::case::Field;
 use crate::plan::ProbePlan;
 use crate::vtu::{DataArray, Pvd, Values, write_vtu};
 use geosph_core::Vec2;
+use geosph_core::persist::{Decoder, Encoder};
 use geosph_sph::Simulation;
 use geosph_sph::observer::{Observer, ObserverError, StepView};
 use geosph_sph::stage::StageKind;
@@ -20,6 +21,51 @@ pub fn excess_ratio(p: &geosph_sph::particles::Particles, i: usize) -> f64 {
     } else {
         0.0
     }
+}
+
+/// Opens an existing output file of an interrupted run and cuts it back to `len` bytes, its
+/// length at the checkpoint, ready to append (what was written after the checkpoint is
+/// written again by the resumed run).
+pub fn reopen_at(
+    path: &Path,
+    len: u64,
+) -> Result<std::io::BufWriter<std::fs::File>, ObserverError> {
+    use std::io::Seek;
+    let mut file = std::fs::OpenOptions::new()
+        .write(true)
+        .open(path)
+        .map_err(|e| format!("cannot reopen {} to continue it: {e}", path.display()))?;
+    let now = file
+        .metadata()
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?
+        .len();
+    if now < len {
+        return Err(format!(
+            "{} has {now} bytes, fewer than the {len} it had at the checkpoint: it was changed or truncated since, so the run cannot continue it",
+            path.display()
+        )
+        .into());
+    }
+    file.set_len(len)
+        .and_then(|_| file.seek(std::io::SeekFrom::End(0)).map(|_| ()))
+        .map_err(|e| format!("cannot cut {} back to the checkpoint: {e}", path.display()))?;
+    Ok(std::io::BufWriter::new(file))
+}
+
+/// Flushes `writer` to the file system and returns the file's length (for a checkpoint).
+pub fn flushed_len(
+    writer: &mut std::io::BufWriter<std::fs::File>,
+    path: &Path,
+) -> Result<u64, ObserverError> {
+    writer
+        .flush()
+        .and_then(|_| writer.get_ref().sync_data())
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    Ok(writer
+        .get_ref()
+        .metadata()
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?
+        .len())
 }
 
 /// Writes `snapshots/snap_NNNNNN.vtu` at a fixed simulated-time interval and keeps
@@ -202,6 +248,32 @@ impl Observer for SnapshotWriter {
         Ok(())
     }
 
+    fn save_state(&mut self, e: &mut Encoder) -> Result<(), ObserverError> {
+        e.put(&self.pvd.entries().to_vec());
+        e.f64(self.next_time);
+        e.put(&self.in_geostatic);
+        Ok(())
+    }
+
+    fn restore_state(&mut self, d: &mut Decoder<'_>) -> Result<(), ObserverError> {
+        let entries: Vec<(f64, String)> = d.get()?;
+        self.next_time = d.get()?;
+        self.in_geostatic = d.get()?;
+        // Snapshots written after the checkpoint are written again; stale ones go.
+        let dir = self.dir.join("snapshots");
+        for k in entries.len().. {
+            let path = dir.join(format!("snap_{k:06}.vtu"));
+            if std::fs::remove_file(&path).is_err() {
+                break;
+            }
+        }
+        self.pvd = Pvd::from_entries(entries);
+        self.pvd
+            .write(&self.pvd_path)
+            .map_err(|e| format!("cannot write {}: {e}", self.pvd_path.display()))?;
+        Ok(())
+    }
+
     fn observe(&mut self, view: &StepView<'_>) -> Result<(), ObserverError> {
         let skip = self.in_geostatic && !self.geostatic_snapshots;
         let first = self.pvd.is_empty() && !skip;
@@ -287,6 +359,38 @@ impl ProbeWriter {
         })
     }
 
+    /// The probes of an interrupted run in `dir/probes`, to be continued from a checkpoint by
+    /// [`Observer::restore_state`] (the files are not truncated here).
+    pub fn resume(
+        dir: &Path,
+        probes: &[ProbePlan],
+        interval: f64,
+        dynamic: Vec<bool>,
+    ) -> std::io::Result<Self> {
+        let pdir = dir.join("probes");
+        let mut states = Vec::new();
+        for p in probes {
+            let path = pdir.join(format!("{}.csv", p.name));
+            let file = std::fs::OpenOptions::new().append(true).open(&path)?;
+            states.push(ProbeState {
+                name: p.name.clone(),
+                position: p.position,
+                writer: std::io::BufWriter::new(file),
+                path,
+                lost: false,
+            });
+        }
+        Ok(ProbeWriter {
+            probes: states,
+            interval,
+            next_time: 0.0,
+            shaking_start: None,
+            dynamic,
+            active: false,
+            rows: 0,
+        })
+    }
+
     /// Rows written per probe.
     pub fn rows(&self) -> usize {
         self.rows
@@ -306,6 +410,42 @@ impl ProbeWriter {
 impl Observer for ProbeWriter {
     fn stage_started(&mut self, _sim: &Simulation, stage: usize) -> Result<(), ObserverError> {
         self.active = self.dynamic.get(stage).copied().unwrap_or(false);
+        Ok(())
+    }
+
+    fn save_state(&mut self, e: &mut Encoder) -> Result<(), ObserverError> {
+        e.f64(self.next_time);
+        e.put(&self.shaking_start);
+        e.put(&self.active);
+        e.put(&self.rows);
+        e.put(&self.probes.len());
+        for p in &mut self.probes {
+            e.put(&p.position);
+            e.put(&p.lost);
+            e.put(&flushed_len(&mut p.writer, &p.path)?);
+        }
+        Ok(())
+    }
+
+    fn restore_state(&mut self, d: &mut Decoder<'_>) -> Result<(), ObserverError> {
+        self.next_time = d.get()?;
+        self.shaking_start = d.get()?;
+        self.active = d.get()?;
+        self.rows = d.get()?;
+        let n: usize = d.get()?;
+        if n != self.probes.len() {
+            return Err(format!(
+                "{n} probes in the checkpoint, {} in the case",
+                self.probes.len()
+            )
+            .into());
+        }
+        for p in &mut self.probes {
+            p.position = d.get()?;
+            p.lost = d.get()?;
+            let len: u64 = d.get()?;
+            p.writer = reopen_at(&p.path, len)?;
+        }
         Ok(())
     }
 

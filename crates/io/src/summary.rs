@@ -38,7 +38,8 @@ pub struct Summary {
     pub geosph_version: String,
     /// Case name.
     pub case: String,
-    /// `completed` or `failed`.
+    /// `completed`, `failed` or `interrupted` (a checkpoint was written; `geosph resume`
+    /// continues it).
     pub status: String,
     /// The error message of a failed run.
     pub error: Option<String>,
@@ -67,6 +68,23 @@ pub struct Summary {
     /// Engineering numbers: toe displacement, crest settlement, liquefaction onset
     /// (`crate::engineering`).
     pub engineering: crate::engineering::EngineeringSummary,
+    /// Checkpoints written by this run (and its earlier segments, when resumed).
+    pub checkpoints: CheckpointSummary,
+}
+
+/// The checkpoints of a run.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct CheckpointSummary {
+    /// Checkpoints written in this segment of the run.
+    pub written: usize,
+    /// The newest one (relative to the output folder).
+    pub last: Option<String>,
+    /// Its size, bytes.
+    pub last_bytes: Option<usize>,
+    /// Time to encode, write, sync and rename it, s.
+    pub last_write_seconds: Option<f64>,
+    /// The checkpoint the run was resumed from, if it was.
+    pub resumed_from: Option<String>,
 }
 
 impl Summary {

@@ -130,6 +130,16 @@ impl Pvd {
         self.entries.len()
     }
 
+    /// The snapshots: time and file.
+    pub fn entries(&self) -> &[(f64, String)] {
+        &self.entries
+    }
+
+    /// A collection holding `entries`.
+    pub fn from_entries(entries: Vec<(f64, String)>) -> Self {
+        Pvd { entries }
+    }
+
     /// True when there is no snapshot.
     pub fn is_empty(&self) -> bool {
         self.entries.is_empty()

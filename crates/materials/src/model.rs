@@ -4,6 +4,7 @@ use crate::linear_elastic::LinearElastic;
 use crate::mcc::Mcc;
 use crate::sanisand::Sanisand;
 use geosph_core::Sym3;
+use geosph_core::persist::{DecodeError, Decoder, Encoder, Persist};
 
 /// Current tangent elastic moduli of a material point, Pa.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -193,5 +194,96 @@ impl AnyModel {
     /// Current void ratio, if the model tracks one.
     pub fn void_ratio(&self, state: &AnyState) -> Option<f64> {
         dispatch!(self, state, m, s => m.void_ratio(s))
+    }
+}
+
+/// Exact encoding of every internal variable, for checkpoints: a tag byte for the model, then
+/// the model's own variables in declaration order.
+impl Persist for AnyState {
+    fn encode(&self, e: &mut Encoder) {
+        match self {
+            AnyState::LinearElastic(()) => e.put(&0u8),
+            AnyState::Mcc(s) => {
+                e.put(&1u8);
+                e.f64(s.pc);
+                e.f64(s.e);
+                e.put(&s.tension_cutoffs);
+            }
+            AnyState::Sanisand(s) => {
+                e.put(&2u8);
+                e.put(&s.alpha);
+                e.put(&s.alpha_in);
+                e.put(&s.z);
+                e.f64(s.e);
+                e.f64(s.l);
+            }
+        }
+    }
+
+    fn decode(d: &mut Decoder<'_>) -> Result<Self, DecodeError> {
+        Ok(match d.get::<u8>()? {
+            0 => AnyState::LinearElastic(()),
+            1 => AnyState::Mcc(crate::mcc::MccState {
+                pc: d.f64()?,
+                e: d.f64()?,
+                tension_cutoffs: d.get()?,
+            }),
+            2 => AnyState::Sanisand(crate::sanisand::SanisandState {
+                alpha: d.get()?,
+                alpha_in: d.get()?,
+                z: d.get()?,
+                e: d.f64()?,
+                l: d.f64()?,
+            }),
+            t => return Err(DecodeError::Invalid(format!("material state tag {t}"))),
+        })
+    }
+}
+
+impl AnyModel {
+    /// True when `state` belongs to this model (a checkpoint restored into a rebuilt model
+    /// must match it particle by particle).
+    pub fn owns(&self, state: &AnyState) -> bool {
+        matches!(
+            (self, state),
+            (AnyModel::LinearElastic(_), AnyState::LinearElastic(_))
+                | (AnyModel::Mcc(_), AnyState::Mcc(_))
+                | (AnyModel::Sanisand(_), AnyState::Sanisand(_))
+        )
+    }
+}
+
+#[cfg(test)]
+mod persist_tests {
+    use super::*;
+
+    #[test]
+    fn every_state_round_trips_exactly() {
+        let states = [
+            AnyState::LinearElastic(()),
+            AnyState::Mcc(crate::mcc::MccState {
+                pc: 1.0 / 3.0,
+                e: 0.9,
+                tension_cutoffs: 7,
+            }),
+            AnyState::Sanisand(crate::sanisand::SanisandState {
+                alpha: Sym3::new(0.1, -0.2, 0.1, 1e-17),
+                alpha_in: Sym3::new(0.3, 0.2, -0.5, 0.0),
+                z: Sym3::new(-0.0, 0.0, 0.0, 2.0_f64.sqrt()),
+                e: 0.8123456789,
+                l: 0.25,
+            }),
+        ];
+        let mut e = Encoder::new();
+        for s in &states {
+            e.put(s);
+        }
+        let bytes = e.into_bytes();
+        let mut d = Decoder::new(&bytes);
+        for s in &states {
+            assert_eq!(&d.get::<AnyState>().unwrap(), s);
+        }
+        d.finish().unwrap();
+        assert!(Decoder::new(&[9]).get::<AnyState>().is_err());
     }
 }

@@ -74,6 +74,29 @@ impl Simulation {
         Ok(())
     }
 
+    /// Rebuilds the cell grid and the Verlet lists at `reference`, the positions of their last
+    /// build (a restart: the lists then hold the same entries in the same order as before).
+    pub(crate) fn rebuild_neighbours_at(
+        &mut self,
+        reference: &[Vec2],
+    ) -> Result<(), SimulationError> {
+        let time = self.time;
+        let skin = crate::neighbours::SKIN_RATIO * self.kernel.h();
+        self.work
+            .grid
+            .build(reference, self.kernel.support() + skin, self.periodic)
+            .map_err(|source| SimulationError::Neighbours { time, source })?;
+        self.work.neighbours.build(
+            &self.work.grid,
+            reference,
+            self.particles.n_real,
+            &self.kernel,
+            skin,
+            self.periodic,
+        );
+        Ok(())
+    }
+
     /// Rebuilds the neighbour data at the current positions and assigns the boundary particles
     /// for `t^n` in their current mode (used at a stage switch).
     pub(crate) fn refresh_boundaries(&mut self) -> Result<(), SimulationError> {

@@ -12,6 +12,7 @@
 //! its own entries) run with rayon, so results are bitwise identical whatever the thread count.
 
 pub mod boundary;
+pub mod guard;
 pub mod integrator;
 pub mod interpolation;
 pub mod kernel;
@@ -23,6 +24,7 @@ pub mod observer;
 pub mod operators;
 pub mod particles;
 pub mod pore_pressure;
+pub mod restart;
 pub mod simulation;
 pub mod stabilisation;
 pub mod stage;

@@ -386,6 +386,17 @@ impl NeighbourList {
         self.builds
     }
 
+    /// Positions of all particles at the last build, and the number of builds (what a restart
+    /// needs to rebuild the lists exactly).
+    pub fn reference(&self) -> (&[Vec2], u64) {
+        (&self.reference, self.builds)
+    }
+
+    /// Sets the build counter (after a restart rebuilt the lists once).
+    pub(crate) fn set_builds(&mut self, builds: u64) {
+        self.builds = builds;
+    }
+
     /// Bytes held by the lists.
     pub fn bytes(&self) -> usize {
         self.chunks.iter().map(|c| c.capacity() * 4).sum::<usize>()

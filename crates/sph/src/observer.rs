@@ -3,6 +3,7 @@
 
 use crate::simulation::Simulation;
 use crate::stage::StageReport;
+use geosph_core::persist::{Decoder, Encoder};
 
 /// Error type returned by observers (an I/O failure, typically).
 pub type ObserverError = Box<dyn std::error::Error + Send + Sync>;
@@ -45,6 +46,19 @@ pub trait Observer {
     ) -> Result<(), ObserverError> {
         Ok(())
     }
+
+    /// For a checkpoint: flushes what the observer buffers and writes what it needs to carry
+    /// on after a restart (rows written to each file, the next output time, ...). Observers
+    /// without such state keep the default, which writes nothing.
+    fn save_state(&mut self, _e: &mut Encoder) -> Result<(), ObserverError> {
+        Ok(())
+    }
+
+    /// Carries on from what [`Observer::save_state`] wrote (cutting its files back to where
+    /// they were at the checkpoint, so that nothing is duplicated or missing).
+    fn restore_state(&mut self, _d: &mut Decoder<'_>) -> Result<(), ObserverError> {
+        Ok(())
+    }
 }
 
 /// An observer that does nothing.
@@ -79,5 +93,13 @@ impl Observer for Observers<'_> {
         self.0
             .iter_mut()
             .try_for_each(|o| o.stage_finished(sim, stage, report))
+    }
+
+    fn save_state(&mut self, e: &mut Encoder) -> Result<(), ObserverError> {
+        self.0.iter_mut().try_for_each(|o| o.save_state(e))
+    }
+
+    fn restore_state(&mut self, d: &mut Decoder<'_>) -> Result<(), ObserverError> {
+        self.0.iter_mut().try_for_each(|o| o.restore_state(d))
     }
 }

@@ -104,6 +104,8 @@ macro_rules! particle_columns {
     };
 }
 
+pub(crate) use particle_columns;
+
 impl Particles {
     /// Releases the spare capacity left by pushing particles one by one (up to half of
     /// each array), once the particle set is complete.

@@ -4,6 +4,7 @@ use crate::boundary::compliant_base::{CompliantBase, HalfSpace};
 use crate::boundary::free_field::{FreeFieldColumn, FreeFieldProfile, FreeFieldSide};
 use crate::boundary::walls::{Side, Wall, WallKind};
 use crate::boundary::{BoundaryCondition, BoundaryContext};
+use crate::guard::{Guards, Violation};
 use crate::kernel::CubicSpline;
 use crate::lattice::Lattice;
 use crate::material::{Material, Water};
@@ -12,6 +13,7 @@ use crate::observer::{Observer, ObserverError, StepView};
 use crate::operators::Kinematics;
 use crate::particles::Hydraulic;
 use crate::particles::Particles;
+use crate::restart::RunProgress;
 use crate::stabilisation::PlaneTensor;
 use crate::stage::{Stage, StageEnd, StageKind, StageReport};
 use geosph_core::vec2::Mat2;
@@ -163,6 +165,9 @@ pub enum SimulationError {
     /// An observer (output) failed.
     #[error("output failed: {0}")]
     Observer(ObserverError),
+    /// A run guard tripped ([`crate::guard`]).
+    #[error("{0}")]
+    Guard(Box<Violation>),
 }
 
 /// Wall-clock time spent in each phase of the step, accumulated over the run, s.
@@ -253,6 +258,10 @@ pub struct Simulation {
     /// True while a geostatic stage loads the soils through their elastic stand-ins
     /// (theory.md 7.2).
     pub(crate) elastic_initialisation: bool,
+    /// Thresholds of the run guards checked after every step ([`crate::guard`]).
+    pub guards: Guards,
+    /// The first time step of the run (0 before it), the reference of the time-step guard, s.
+    pub(crate) first_time_step: f64,
 }
 
 /// Number of boundary-particle layers needed for a full kernel support at the first row of
@@ -539,6 +548,19 @@ impl Simulation {
             sound_speed: vec![0.0; n],
             ..Workspace::default()
         };
+        let (lo, hi) = particles.position.iter().fold(
+            (
+                Vec2::new(f64::INFINITY, f64::INFINITY),
+                Vec2::new(f64::NEG_INFINITY, f64::NEG_INFINITY),
+            ),
+            |(lo, hi), x| {
+                (
+                    Vec2::new(lo.x.min(x.x), lo.y.min(x.y)),
+                    Vec2::new(hi.x.max(x.x), hi.y.max(x.y)),
+                )
+            },
+        );
+        let guards = Guards::around(lo, hi);
         Ok(Simulation {
             particles,
             materials: spec.materials,
@@ -552,6 +574,8 @@ impl Simulation {
             step: 0,
             dt_prev: 0.0,
             elastic_initialisation: false,
+            guards,
+            first_time_step: 0.0,
         })
     }
 
@@ -695,29 +719,37 @@ impl Simulation {
         stages: &[Stage],
         observer: &mut dyn Observer,
     ) -> Result<Vec<StageReport>, SimulationError> {
-        let mut reports = Vec::new();
-        for (k, stage) in stages.iter().enumerate() {
-            self.begin_stage(stage, k.checked_sub(1).map(|p| &stages[p]))?;
-            observer
-                .stage_started(self, k)
-                .map_err(SimulationError::Observer)?;
-            let report = self.run_stage(k, stage, observer)?;
-            observer
-                .stage_finished(self, k, &report)
-                .map_err(SimulationError::Observer)?;
-            reports.push(report);
-        }
-        Ok(reports)
+        let mut progress = RunProgress::default();
+        while !self.run_step(stages, &mut progress, observer)? {}
+        Ok(progress.reports)
     }
 
-    fn run_stage(
+    /// Takes one step of the run described by `stages` from `progress` (applying a stage
+    /// switch first when a stage starts) and returns true once every stage has finished.
+    /// Between two calls the model and `progress` are a consistent state that a checkpoint
+    /// can save ([`crate::restart`]).
+    pub fn run_step(
         &mut self,
-        index: usize,
-        stage: &Stage,
+        stages: &[Stage],
+        progress: &mut RunProgress,
         observer: &mut dyn Observer,
-    ) -> Result<StageReport, SimulationError> {
-        let start_time = self.time;
-        let start_step = self.step;
+    ) -> Result<bool, SimulationError> {
+        let Some(stage) = stages.get(progress.stage) else {
+            return Ok(true);
+        };
+        let index = progress.stage;
+        if !progress.begun {
+            self.begin_stage(stage, index.checked_sub(1).map(|p| &stages[p]))?;
+            observer
+                .stage_started(self, index)
+                .map_err(SimulationError::Observer)?;
+            progress.begun = true;
+            progress.start_time = self.time;
+            progress.start_step = self.step;
+            progress.ke_peak = 0.0;
+            progress.dt_range = (f64::INFINITY, 0.0);
+            progress.fallbacks = 0;
+        }
         let (damping, equilibrium) = match &stage.kind {
             StageKind::Geostatic {
                 damping,
@@ -726,83 +758,117 @@ impl Simulation {
             } => (*damping, *equilibrium),
             StageKind::Dynamic { damping } => (*damping, None),
         };
-        let mut ke_peak: f64 = 0.0;
-        let mut dt_range = (f64::INFINITY, 0.0f64);
-        let mut fallbacks = 0usize;
-        loop {
-            let stage_time = self.time - start_time;
-            // Free-field columns first: the model's sides take their state at t^n.
-            // The two columns are independent: one task each.
-            let dt_ff = self
-                .free_field
-                .par_iter_mut()
-                .map(|ff| {
-                    let dt = ff.sim.evaluate(stage_time, damping, &stage.stabilisation)?;
-                    ff.update_profile();
-                    Ok(dt)
-                })
-                .collect::<Result<Vec<f64>, SimulationError>>()?
-                .into_iter()
-                .fold(f64::INFINITY, f64::min);
-            let dt = self
-                .evaluate(stage_time, damping, &stage.stabilisation)?
-                .min(dt_ff);
-            let hold_hydrostatic = matches!(stage.kind, StageKind::Geostatic { .. });
-            fallbacks = fallbacks.max(self.work.correction_fallbacks);
-            let ke = self.particles.kinetic_energy();
-            ke_peak = ke_peak.max(ke);
-            let max_speed = self.particles.max_speed();
-            // Stop on time with a tolerance of a small fraction of a step, so that round-off in
-            // the accumulated time never adds a needless extra step.
-            let time_up = stage_time >= stage.duration - 1e-6 * dt;
-            let settled = equilibrium.is_some_and(|e| {
-                ke_peak > 0.0 && ke <= e.kinetic_energy_ratio * ke_peak && max_speed <= e.max_speed
-            });
-            let last = time_up || settled;
-            let view = StepView {
-                sim: self,
-                stage: index,
-                time: self.time,
-                stage_time,
-                step: self.step,
-                dt,
-                last_in_stage: last,
+        let stage_time = self.time - progress.start_time;
+        // Free-field columns first: the model's sides take their state at t^n.
+        // The two columns are independent: one task each.
+        let dt_ff = self
+            .free_field
+            .par_iter_mut()
+            .map(|ff| {
+                let dt = ff.sim.evaluate(stage_time, damping, &stage.stabilisation)?;
+                ff.update_profile();
+                Ok(dt)
+            })
+            .collect::<Result<Vec<f64>, SimulationError>>()?
+            .into_iter()
+            .fold(f64::INFINITY, f64::min);
+        let dt = self
+            .evaluate(stage_time, damping, &stage.stabilisation)?
+            .min(dt_ff);
+        let hold_hydrostatic = matches!(stage.kind, StageKind::Geostatic { .. });
+        progress.fallbacks = progress.fallbacks.max(self.work.correction_fallbacks);
+        let ke = self.particles.kinetic_energy();
+        progress.ke_peak = progress.ke_peak.max(ke);
+        let max_speed = self.particles.max_speed();
+        // Stop on time with a tolerance of a small fraction of a step, so that round-off in
+        // the accumulated time never adds a needless extra step.
+        let time_up = stage_time >= stage.duration - 1e-6 * dt;
+        let settled = equilibrium.is_some_and(|e| {
+            progress.ke_peak > 0.0
+                && ke <= e.kinetic_energy_ratio * progress.ke_peak
+                && max_speed <= e.max_speed
+        });
+        let last = time_up || settled;
+        let view = StepView {
+            sim: self,
+            stage: index,
+            time: self.time,
+            stage_time,
+            step: self.step,
+            dt,
+            last_in_stage: last,
+        };
+        observer.observe(&view).map_err(SimulationError::Observer)?;
+        if last {
+            let steps = self.step - progress.start_step;
+            let report = StageReport {
+                name: stage.name.clone(),
+                steps,
+                start_time: progress.start_time,
+                end_time: self.time,
+                end: if settled && !time_up {
+                    StageEnd::Equilibrium
+                } else {
+                    StageEnd::Duration
+                },
+                kinetic_energy_ratio: if progress.ke_peak > 0.0 {
+                    ke / progress.ke_peak
+                } else {
+                    0.0
+                },
+                max_speed,
+                time_step_range: if steps > 0 {
+                    progress.dt_range
+                } else {
+                    (dt, dt)
+                },
+                correction_fallbacks: progress.fallbacks,
+                unbalanced_force: self.unbalanced_force(damping),
+                max_displacement: self.particles.displacement[..self.particles.n_real]
+                    .iter()
+                    .map(|u| u.norm())
+                    .fold(0.0, f64::max),
             };
-            observer.observe(&view).map_err(SimulationError::Observer)?;
-            if last {
-                let steps = self.step - start_step;
-                return Ok(StageReport {
-                    name: stage.name.clone(),
-                    steps,
-                    start_time,
-                    end_time: self.time,
-                    end: if settled && !time_up {
-                        StageEnd::Equilibrium
-                    } else {
-                        StageEnd::Duration
-                    },
-                    kinetic_energy_ratio: if ke_peak > 0.0 { ke / ke_peak } else { 0.0 },
-                    max_speed,
-                    time_step_range: if steps > 0 { dt_range } else { (dt, dt) },
-                    correction_fallbacks: fallbacks,
-                    unbalanced_force: self.unbalanced_force(damping),
-                    max_displacement: self.particles.displacement[..self.particles.n_real]
-                        .iter()
-                        .map(|u| u.norm())
-                        .fold(0.0, f64::max),
-                });
-            }
-            // Do not step past the end of the stage.
-            let dt = dt.min(stage.duration - stage_time).max(1e-12 * dt);
-            dt_range = (dt_range.0.min(dt), dt_range.1.max(dt));
-            self.free_field
-                .par_iter_mut()
-                .try_for_each(|ff| -> Result<(), SimulationError> {
-                    ff.sim.advance(stage_time, dt, hold_hydrostatic)?;
-                    ff.update_half_velocity();
-                    Ok(())
-                })?;
-            self.advance(stage_time, dt, hold_hydrostatic)?;
+            observer
+                .stage_finished(self, index, &report)
+                .map_err(SimulationError::Observer)?;
+            progress.reports.push(report);
+            progress.stage += 1;
+            progress.begun = false;
+            return Ok(progress.stage >= stages.len());
         }
+        let dt_stable = dt;
+        // Do not step past the end of the stage.
+        let dt = dt.min(stage.duration - stage_time).max(1e-12 * dt);
+        progress.dt_range = (progress.dt_range.0.min(dt), progress.dt_range.1.max(dt));
+        self.free_field
+            .par_iter_mut()
+            .try_for_each(|ff| -> Result<(), SimulationError> {
+                ff.sim.advance(stage_time, dt, hold_hydrostatic)?;
+                ff.update_half_velocity();
+                Ok(())
+            })?;
+        self.advance(stage_time, dt, hold_hydrostatic)?;
+        // The guards judge the step the stability limit allowed, not one clipped to the end
+        // of the stage.
+        if self.first_time_step == 0.0 {
+            self.first_time_step = dt_stable;
+        }
+        self.check_guards(dt_stable)
+            .map_err(|v| SimulationError::Guard(Box::new(v)))?;
+        for ff in &mut self.free_field {
+            if ff.sim.first_time_step == 0.0 {
+                ff.sim.first_time_step = dt_stable;
+            }
+            ff.sim.check_guards(dt_stable).map_err(|mut v| {
+                v.column = Some(if ff.side == Side::Left {
+                    "left"
+                } else {
+                    "right"
+                });
+                SimulationError::Guard(Box::new(v))
+            })?;
+        }
+        Ok(false)
     }
 }

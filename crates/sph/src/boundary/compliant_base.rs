@@ -17,6 +17,7 @@ use super::walls::Wall;
 use super::{Assignment, BoundaryCondition, BoundaryContext};
 use crate::particles::{Hydraulic, Particles};
 use crate::stage::StageKind;
+use geosph_core::persist::{DecodeError, Decoder, Encoder};
 use geosph_core::vec2::Mat2;
 use geosph_core::{Sym3, Vec2};
 use geosph_motion::{Component, Motion, VelocityHistory};
@@ -170,6 +171,24 @@ impl BoundaryCondition for CompliantBase {
                 }
             }
         }
+    }
+
+    fn save_state(&self, e: &mut Encoder) {
+        self.wall.save_state(e);
+        e.put(&self.active);
+        e.put(&self.above);
+        e.put(&self.static_stress);
+        e.put(&self.static_above);
+    }
+
+    fn restore_state(&mut self, d: &mut Decoder<'_>) -> Result<(), DecodeError> {
+        self.wall.restore_state(d)?;
+        let n = self.wall.particles().len();
+        self.active = d.get()?;
+        self.above = d.column("compliant-base neighbours", n)?;
+        self.static_stress = d.column("compliant-base static stress", n)?;
+        self.static_above = d.column("compliant-base static stress above", n)?;
+        Ok(())
     }
 
     fn advance(&mut self, particles: &mut Particles, stage_time_mid: f64, dt: f64) {

@@ -19,6 +19,7 @@ use super::{Assignment, BoundaryCondition, BoundaryContext};
 use crate::particles::{Hydraulic, Particles};
 use crate::simulation::Simulation;
 use crate::stage::StageKind;
+use geosph_core::persist::{DecodeError, Decoder, Encoder};
 use geosph_core::vec2::Mat2;
 use geosph_core::{Sym3, Vec2};
 use std::ops::Range;
@@ -162,6 +163,20 @@ impl FreeFieldColumn {
         self.profile = means;
     }
 
+    /// Writes what the column keeps besides its simulation: the static row stresses and the
+    /// current profile (for checkpoints).
+    pub fn save_state(&self, e: &mut Encoder) {
+        e.put(&self.static_stress);
+        e.put(&self.profile);
+    }
+
+    /// Restores what [`FreeFieldColumn::save_state`] wrote.
+    pub fn restore_state(&mut self, d: &mut Decoder<'_>) -> Result<(), DecodeError> {
+        self.static_stress = d.get()?;
+        self.profile = d.get()?;
+        Ok(())
+    }
+
     /// Refreshes only the half-step velocities (after the column's kick).
     pub fn update_half_velocity(&mut self) {
         self.profile.velocity_half = self.row_means().velocity_half;
@@ -296,6 +311,24 @@ impl BoundaryCondition for FreeFieldSide {
                 }
             }
         }
+    }
+
+    fn save_state(&self, e: &mut Encoder) {
+        self.wall.save_state(e);
+        e.put(&self.active);
+        e.put(&self.edge);
+        e.put(&self.static_stress);
+        e.put(&self.impedance);
+    }
+
+    fn restore_state(&mut self, d: &mut Decoder<'_>) -> Result<(), DecodeError> {
+        self.wall.restore_state(d)?;
+        let n = self.wall.particles().len();
+        self.active = d.get()?;
+        self.edge = d.column("free-field edge particles", n)?;
+        self.static_stress = d.column("free-field static stress", n)?;
+        self.impedance = d.column("free-field impedances", n)?;
+        Ok(())
     }
 
     fn advance(&mut self, particles: &mut Particles, stage_time_mid: f64, dt: f64) {

@@ -14,6 +14,7 @@ use crate::material::Material;
 use crate::neighbours::CellGrid;
 use crate::particles::Particles;
 use crate::stage::StageKind;
+use geosph_core::persist::{DecodeError, Decoder, Encoder};
 use geosph_core::vec2::Mat2;
 use std::ops::Range;
 
@@ -75,4 +76,13 @@ pub trait BoundaryCondition: Send + Sync + std::fmt::Debug {
 
     /// Moves the boundary particles over `dt` (`stage_time_mid` is the half-step time).
     fn advance(&mut self, particles: &mut Particles, stage_time_mid: f64, dt: f64);
+
+    /// Writes the state this condition keeps between steps (what it recorded at a stage
+    /// switch, whether its dynamic mode is on), for checkpoints. The particles are saved by
+    /// the caller.
+    fn save_state(&self, e: &mut Encoder);
+
+    /// Restores what [`BoundaryCondition::save_state`] wrote, into a condition built from the
+    /// same case.
+    fn restore_state(&mut self, d: &mut Decoder<'_>) -> Result<(), DecodeError>;
 }

@@ -23,6 +23,7 @@
 use super::{Assignment, BoundaryCondition, BoundaryContext};
 use crate::particles::{Hydraulic, Particles};
 use crate::stage::StageKind;
+use geosph_core::persist::{DecodeError, Decoder, Encoder};
 use geosph_core::vec2::Mat2;
 use geosph_core::{Sym3, Vec2};
 use geosph_motion::{Component, Motion, VelocityHistory};
@@ -326,6 +327,27 @@ impl BoundaryCondition for Wall {
                 }
             }
         }
+    }
+
+    fn save_state(&self, e: &mut Encoder) {
+        e.put(&self.motion.is_some());
+        e.put(&self.mirror);
+    }
+
+    fn restore_state(&mut self, d: &mut Decoder<'_>) -> Result<(), DecodeError> {
+        let moving: bool = d.get()?;
+        if moving && self.prescribed.is_none() {
+            return Err(DecodeError::Invalid(
+                "a wall moved in the saved run but has no motion in this case".into(),
+            ));
+        }
+        self.motion = if moving {
+            self.prescribed.clone()
+        } else {
+            None
+        };
+        self.mirror = d.column("wall mirrors", self.range.len())?;
+        Ok(())
     }
 
     fn advance(&mut self, particles: &mut Particles, stage_time_mid: f64, dt: f64) {

@@ -1,0 +1,617 @@
+//! `geosph run` and `geosph resume`: the time loop with its outputs, checkpoints, guards and
+//! signal handling.
+//!
+//! Exit codes: 0 completed, 1 the run failed (a guard tripped, a stress update failed, an output
+//! could not be written), 2 bad input, 130 interrupted by Ctrl-C / SIGTERM after writing a
+//! checkpoint (continue with `geosph resume OUTDIR`).
+
+use crate::{Failure, progress};
+use anyhow::Context;
+use geosph_io::Plan;
+use geosph_io::checkpoint::{self, CheckpointError, Header, Loaded};
+use geosph_io::output::{ProbeWriter, SnapshotWriter, dynamic_flags};
+use geosph_io::summary::{CheckpointSummary, Summary, stage_summary};
+use geosph_sph::observer::Observers;
+use geosph_sph::restart::RunProgress;
+use geosph_sph::stage::StageKind;
+use geosph_sph::{Simulation, SimulationError};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+/// Exit code of a run stopped by Ctrl-C or SIGTERM (128 + SIGINT).
+pub const EXIT_INTERRUPTED: u8 = 130;
+
+/// When checkpoints are written.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CheckpointEvery {
+    /// Never (except on Ctrl-C / SIGTERM).
+    Off,
+    /// Every so many seconds of simulated time.
+    Simulated(f64),
+    /// Every so many seconds of wall-clock time.
+    Wall(f64),
+}
+
+/// Default: every 15 minutes of wall-clock time (a lost quarter of an hour at most).
+pub const DEFAULT_CHECKPOINT_EVERY: &str = "15min";
+
+impl CheckpointEvery {
+    /// Parses `0.5s` (simulated seconds), `10min` (wall-clock minutes) or `off`.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let t = text.trim();
+        if t == "off" || t == "never" {
+            return Ok(CheckpointEvery::Off);
+        }
+        let bad = || {
+            format!(
+                "--checkpoint-every `{text}`: expected simulated seconds like `0.5s`, wall-clock minutes like `10min`, or `off`"
+            )
+        };
+        let (number, wall) = if let Some(n) = t.strip_suffix("min") {
+            (n, true)
+        } else if let Some(n) = t.strip_suffix('s') {
+            (n, false)
+        } else {
+            return Err(bad());
+        };
+        let v: f64 = number.trim().parse().map_err(|_| bad())?;
+        if !(v.is_finite() && v > 0.0) {
+            return Err(bad());
+        }
+        Ok(if wall {
+            CheckpointEvery::Wall(v * 60.0)
+        } else {
+            CheckpointEvery::Simulated(v)
+        })
+    }
+
+    fn describe(&self) -> String {
+        match self {
+            CheckpointEvery::Off => "off (only on Ctrl-C / SIGTERM)".into(),
+            CheckpointEvery::Simulated(s) => format!("every {s} s of simulated time"),
+            CheckpointEvery::Wall(s) => format!("every {} min of wall-clock time", s / 60.0),
+        }
+    }
+}
+
+/// Options shared by `run` and `resume`.
+pub struct RunOptions {
+    /// Worker threads actually used.
+    pub threads: usize,
+    /// Only print errors.
+    pub quiet: bool,
+    /// Checkpoint schedule.
+    pub checkpoint_every: CheckpointEvery,
+}
+
+/// What `resume` needs to find the case again, kept in `OUTDIR/checkpoints/run.json`.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct Manifest {
+    /// The case file (absolute), or `None` for the built-in quickstart case.
+    case: Option<PathBuf>,
+}
+
+fn manifest_path(dir: &Path) -> PathBuf {
+    checkpoint::folder(dir).join("run.json")
+}
+
+static INTERRUPTS: AtomicUsize = AtomicUsize::new(0);
+
+/// Installs the Ctrl-C / SIGTERM handler: the first signal asks the loop to checkpoint and
+/// stop, a second one stops at once.
+fn install_signal_handler() {
+    let _ = ctrlc::set_handler(|| {
+        let n = INTERRUPTS.fetch_add(1, Ordering::SeqCst) + 1;
+        if n >= 2 {
+            eprintln!("\nsecond interrupt: stopping now without a checkpoint");
+            std::process::exit(EXIT_INTERRUPTED as i32);
+        }
+        eprintln!(
+            "\ninterrupt: writing a checkpoint and the outputs, then stopping (interrupt again to stop at once)"
+        );
+    });
+}
+
+/// `geosph run`: a fresh run of `plan` into `dir`.
+pub fn run(
+    plan: Plan,
+    case: Option<PathBuf>,
+    dir: PathBuf,
+    opts: RunOptions,
+) -> Result<(), Failure> {
+    let sim = crate::build(&plan)?;
+    std::fs::create_dir_all(checkpoint::folder(&dir))
+        .with_context(|| format!("cannot create the output folder {}", dir.display()))
+        .map_err(Failure::Run)?;
+    let manifest = Manifest {
+        case: case.map(|c| std::path::absolute(&c).unwrap_or(c)),
+    };
+    let text = serde_json::to_string_pretty(&manifest).map_err(|e| Failure::Run(e.into()))?;
+    geosph_io::vtu::write_atomic(&manifest_path(&dir), text.as_bytes())
+        .with_context(|| format!("cannot write {}", manifest_path(&dir).display()))
+        .map_err(Failure::Run)?;
+    // A fresh run into a folder that holds checkpoints of an earlier run: those no longer
+    // describe what is in the folder.
+    for old in checkpoint::candidates(&dir) {
+        let _ = std::fs::remove_file(old);
+    }
+    execute(plan, sim, dir, None, opts)
+}
+
+/// `geosph resume OUTDIR`: continues the run of `dir` from its newest usable checkpoint.
+pub fn resume(dir: PathBuf, case_override: Option<&Path>, opts: RunOptions) -> Result<(), Failure> {
+    if !dir.is_dir() {
+        return Err(Failure::Input(format!(
+            "{}: not a folder (expected the output folder of a run)",
+            dir.display()
+        )));
+    }
+    let plan = match case_override {
+        Some(c) => crate::load_plan(Some(c))?,
+        None => {
+            let path = manifest_path(&dir);
+            let text = std::fs::read_to_string(&path).map_err(|e| {
+                Failure::Input(format!(
+                    "{}: cannot read the run manifest ({e}); is this the output folder of a run? (give the case with --case)",
+                    path.display()
+                ))
+            })?;
+            let m: Manifest = serde_json::from_str(&text).map_err(|e| {
+                Failure::Input(format!("{}: damaged run manifest: {e}", path.display()))
+            })?;
+            if let Some(c) = &m.case {
+                if !c.is_file() {
+                    return Err(Failure::Input(format!(
+                        "the case file of this run, {}, is gone; give it with --case",
+                        c.display()
+                    )));
+                }
+            }
+            crate::load_plan(m.case.as_deref())?
+        }
+    };
+    let fingerprint = checkpoint::fingerprint(&plan);
+    let mut refused = Vec::new();
+    for path in checkpoint::candidates(&dir) {
+        let loaded = match checkpoint::read(&path).and_then(|c| checkpoint::check(c, fingerprint)) {
+            Ok(l) => l,
+            Err(e) => {
+                eprintln!("warning: {e}; trying the previous checkpoint");
+                refused.push(e);
+                continue;
+            }
+        };
+        let sim = crate::build(&plan)?;
+        return execute(plan, sim, dir, Some(loaded), opts);
+    }
+    let detail = refused
+        .iter()
+        .map(|e| e.to_string())
+        .collect::<Vec<_>>()
+        .join("; ");
+    let all_foreign = !refused.is_empty()
+        && refused
+            .iter()
+            .all(|e| matches!(e, CheckpointError::Incompatible { .. }));
+    let msg = format!(
+        "no usable checkpoint in {}{}",
+        checkpoint::folder(&dir).display(),
+        if detail.is_empty() {
+            String::new()
+        } else {
+            format!(": {detail}")
+        }
+    );
+    Err(if all_foreign {
+        Failure::Input(msg)
+    } else {
+        Failure::Run(anyhow::anyhow!(msg))
+    })
+}
+
+/// How the loop ended.
+enum Outcome {
+    Completed,
+    Failed(anyhow::Error),
+    Interrupted,
+}
+
+/// When the next checkpoint is due.
+struct Schedule {
+    every: CheckpointEvery,
+    next_sim: f64,
+    last_wall: Instant,
+}
+
+impl Schedule {
+    fn new(every: CheckpointEvery, time: f64) -> Self {
+        let next_sim = match every {
+            CheckpointEvery::Simulated(s) => ((time / s).floor() + 1.0) * s,
+            _ => f64::INFINITY,
+        };
+        Schedule {
+            every,
+            next_sim,
+            last_wall: Instant::now(),
+        }
+    }
+
+    fn due(&mut self, time: f64) -> bool {
+        match self.every {
+            CheckpointEvery::Off => false,
+            CheckpointEvery::Simulated(s) => {
+                if time >= self.next_sim - 1e-9 * s {
+                    while self.next_sim <= time + 1e-9 * s {
+                        self.next_sim += s;
+                    }
+                    true
+                } else {
+                    false
+                }
+            }
+            CheckpointEvery::Wall(s) => {
+                if self.last_wall.elapsed().as_secs_f64() >= s {
+                    self.last_wall = Instant::now();
+                    true
+                } else {
+                    false
+                }
+            }
+        }
+    }
+}
+
+fn execute(
+    plan: Plan,
+    mut sim: Simulation,
+    dir: PathBuf,
+    resume_from: Option<Loaded>,
+    opts: RunOptions,
+) -> Result<(), Failure> {
+    let quiet = opts.quiet;
+    let fields = plan
+        .output
+        .fields
+        .clone()
+        .unwrap_or_else(|| geosph_io::case::Field::ALL.to_vec());
+    let geostatic: Vec<bool> = plan
+        .stages
+        .iter()
+        .map(|s| matches!(s.kind, StageKind::Geostatic { .. }))
+        .collect();
+    let mut snapshots = SnapshotWriter::new(
+        &dir,
+        &plan.name,
+        plan.output.interval,
+        fields,
+        plan.output.boundary_particles,
+        plan.output.geostatic_snapshots,
+        geostatic,
+    )
+    .with_context(|| format!("cannot write into {}", dir.display()))
+    .map_err(Failure::Run)?;
+    let mut probes = if resume_from.is_some() {
+        ProbeWriter::resume(
+            &dir,
+            &plan.probes,
+            plan.output.probe_interval,
+            dynamic_flags(&plan.stages),
+        )
+        .with_context(|| format!("cannot reopen the probe files in {}", dir.display()))
+    } else {
+        ProbeWriter::new(
+            &dir,
+            &plan.probes,
+            plan.output.probe_interval,
+            dynamic_flags(&plan.stages),
+        )
+        .with_context(|| format!("cannot write probe files into {}", dir.display()))
+    }
+    .map_err(Failure::Run)?;
+    let mut field_plots = geosph_io::field_plot::FieldPlotter::new(
+        &dir,
+        &plan.name,
+        plan.output.plot_times.clone(),
+        dynamic_flags(&plan.stages),
+    );
+    let mut engineering = geosph_io::engineering::EngineeringTracker::new(
+        &dir,
+        &plan.probes,
+        plan.output.probe_interval,
+        dynamic_flags(&plan.stages),
+    );
+    let mut progress_bar = progress::Progress::new(&plan.stages, quiet);
+    let fingerprint = checkpoint::fingerprint(&plan);
+    let mut checkpoints = CheckpointSummary::default();
+    let mut run_progress = RunProgress::default();
+    let mut wall_before = 0.0;
+    if let Some(loaded) = &resume_from {
+        let mut all = Observers(vec![
+            &mut snapshots,
+            &mut probes,
+            &mut engineering,
+            &mut field_plots,
+        ]);
+        run_progress =
+            checkpoint::restore(loaded, &mut sim, &mut all).map_err(|e| Failure::Run(e.into()))?;
+        wall_before = loaded.header.wall_time;
+        checkpoints.resumed_from = Some(relative(&dir, &loaded.path));
+    }
+    let n_total = sim.particles.len();
+    if !quiet {
+        eprintln!(
+            "geosph {}: case `{}` ({}), {} particles + {} boundary particles, {} thread(s)",
+            env!("CARGO_PKG_VERSION"),
+            plan.name,
+            plan.source.display(),
+            sim.particles.n_real,
+            n_total - sim.particles.n_real,
+            opts.threads
+        );
+        eprintln!("output: {}", dir.display());
+        if let Some(loaded) = &resume_from {
+            eprintln!(
+                "resumed from {} (t = {:.4} s, step {}, stage `{}`)",
+                loaded.path.display(),
+                loaded.header.time,
+                loaded.header.step,
+                plan.stages
+                    .get(loaded.header.stage)
+                    .map_or("end", |s| s.name.as_str())
+            );
+        }
+        if let Some((m, _)) = &plan.model.base_motion {
+            eprintln!(
+                "motion: {}",
+                geosph_io::motion_spec::describe_motion(
+                    m,
+                    plan.model.seismic.compliant_base.is_some()
+                )
+            );
+        }
+        for b in &sim.boundaries {
+            eprintln!("boundary: {}", b.describe());
+        }
+        eprintln!("checkpoints: {}", opts.checkpoint_every.describe());
+    }
+    let pvd_path = snapshots.pvd_path().to_path_buf();
+    install_signal_handler();
+    let mut schedule = Schedule::new(opts.checkpoint_every, sim.time);
+    let start = Instant::now();
+    let write_checkpoint = |sim: &Simulation,
+                            run_progress: &RunProgress,
+                            all: &mut Observers<'_>,
+                            wall: f64|
+     -> Result<checkpoint::Written, CheckpointError> {
+        let header = Header {
+            geosph_version: env!("CARGO_PKG_VERSION").into(),
+            case_fingerprint: fingerprint,
+            step: sim.step,
+            time: sim.time,
+            stage: run_progress.stage,
+            wall_time: wall,
+        };
+        checkpoint::write(&dir, &header, sim, run_progress, all)
+    };
+    let outcome = loop {
+        let mut all = Observers(vec![
+            &mut snapshots,
+            &mut probes,
+            &mut engineering,
+            &mut field_plots,
+        ]);
+        if INTERRUPTS.load(Ordering::SeqCst) > 0 {
+            let wall = wall_before + start.elapsed().as_secs_f64();
+            match write_checkpoint(&sim, &run_progress, &mut all, wall) {
+                Ok(w) => {
+                    checkpoints.written += 1;
+                    checkpoints.last = Some(relative(&dir, &w.path));
+                    checkpoints.last_bytes = Some(w.bytes);
+                    checkpoints.last_write_seconds = Some(w.seconds);
+                    break Outcome::Interrupted;
+                }
+                Err(e) => {
+                    break Outcome::Failed(anyhow::anyhow!(
+                        "interrupted, and the checkpoint could not be written: {e}"
+                    ));
+                }
+            }
+        }
+        let step = {
+            let mut with_bar = Observers(vec![&mut all, &mut progress_bar]);
+            sim.run_step(&plan.stages, &mut run_progress, &mut with_bar)
+        };
+        match step {
+            Ok(true) => break Outcome::Completed,
+            Ok(false) => {}
+            Err(e) => break Outcome::Failed(failure_message(e, &dir, &pvd_path)),
+        }
+        if schedule.due(sim.time) {
+            let wall = wall_before + start.elapsed().as_secs_f64();
+            match write_checkpoint(&sim, &run_progress, &mut all, wall) {
+                Ok(w) => {
+                    checkpoints.written += 1;
+                    checkpoints.last = Some(relative(&dir, &w.path));
+                    checkpoints.last_bytes = Some(w.bytes);
+                    checkpoints.last_write_seconds = Some(w.seconds);
+                    progress_bar.note(&format!(
+                        "checkpoint at t = {:.4} s: {} ({:.1} MB in {:.3} s)",
+                        sim.time,
+                        relative(&dir, &w.path),
+                        w.bytes as f64 / 1e6,
+                        w.seconds
+                    ));
+                }
+                Err(e) => {
+                    break Outcome::Failed(anyhow::anyhow!(
+                        "cannot write a checkpoint, stopping so that the run is not carried on unprotected: {e}"
+                    ));
+                }
+            }
+        }
+    };
+    let wall = start.elapsed().as_secs_f64();
+    progress_bar.finish();
+    if !quiet {
+        let t = &sim.work.timings;
+        let phases = [
+            ("neighbours", t.grid + t.neighbours),
+            ("correction", t.correction),
+            ("stress prep", t.stress_prep),
+            ("momentum", t.momentum),
+            ("kinematics", t.kinematics),
+            ("constitutive", t.constitutive),
+            ("boundaries", t.boundaries),
+            ("integration", t.integration),
+        ];
+        let total: f64 = phases.iter().map(|p| p.1).sum::<f64>().max(1e-12);
+        let list: Vec<String> = phases
+            .iter()
+            .map(|(n, v)| format!("{n} {v:.1} s ({:.0} %)", 100.0 * v / total))
+            .collect();
+        eprintln!("time per phase: {}", list.join(", "));
+    }
+    let flush = probes.flush().and(engineering.flush());
+    let counts = sim.particles_per_material();
+    let (status, error) = match &outcome {
+        Outcome::Completed => ("completed", None),
+        Outcome::Failed(e) => ("failed", Some(format!("{e:#}"))),
+        Outcome::Interrupted => ("interrupted", None),
+    };
+    let summary = Summary {
+        geosph_version: env!("CARGO_PKG_VERSION").into(),
+        case: plan.name.clone(),
+        status: status.into(),
+        error,
+        particles: sim.particles.n_real,
+        boundary_particles: n_total - sim.particles.n_real,
+        particles_per_material: sim
+            .materials
+            .iter()
+            .zip(&counts)
+            .map(|(m, &c)| (m.name.clone(), c))
+            .collect(),
+        steps: sim.step,
+        simulated_time: sim.time,
+        stages: run_progress.reports.iter().map(stage_summary).collect(),
+        wall_time: wall_before + wall,
+        threads: opts.threads,
+        particle_steps_per_second: n_total as f64 * sim.step as f64
+            / (wall_before + wall).max(1e-9),
+        snapshots: snapshots.count(),
+        probes: plan.probes.iter().map(|p| p.name.clone()).collect(),
+        engineering: engineering.summary.clone(),
+        checkpoints: checkpoints.clone(),
+    };
+    let summary_path = dir.join("summary.json");
+    let summary_written = summary
+        .write(&summary_path)
+        .with_context(|| format!("cannot write {}", summary_path.display()));
+    match outcome {
+        Outcome::Failed(e) => {
+            if let Err(w) = summary_written {
+                eprintln!("error: {w:#}");
+            }
+            return Err(Failure::Run(e));
+        }
+        Outcome::Interrupted => {
+            summary_written.map_err(Failure::Run)?;
+            flush.map_err(|e| Failure::Run(anyhow::anyhow!("{e}")))?;
+            eprintln!(
+                "interrupted at t = {:.4} s (step {}): checkpoint {}, outputs and summary written; continue with `geosph resume {}`",
+                sim.time,
+                sim.step,
+                checkpoints.last.as_deref().unwrap_or("?"),
+                dir.display()
+            );
+            return Err(Failure::Interrupted);
+        }
+        Outcome::Completed => {}
+    }
+    summary_written.map_err(Failure::Run)?;
+    flush.map_err(|e| Failure::Run(anyhow::anyhow!("{e}")))?;
+    // The figures: time histories, and the final state of the model.
+    let mut figures = geosph_io::history_plot::plot_histories(&dir)
+        .map_err(|e| Failure::Run(anyhow::anyhow!("{e}")))?;
+    figures.extend(
+        geosph_io::field_plot::plot_state(
+            &sim,
+            &dir,
+            "final",
+            &format!("{} at t = {:.2} s", plan.name, sim.time),
+        )
+        .map_err(|e| Failure::Run(anyhow::anyhow!("{e}")))?,
+    );
+    if !quiet {
+        eprintln!(
+            "figures: {} PNG files in {}",
+            figures.len(),
+            dir.join("plots").display()
+        );
+        for r in &run_progress.reports {
+            eprintln!(
+                "stage `{}`: {} steps, t = {:.3} → {:.3} s, ended by {}, final KE ratio {:.2e}, max speed {:.2e} m/s",
+                r.name,
+                r.steps,
+                r.start_time,
+                r.end_time,
+                if r.end == geosph_sph::stage::StageEnd::Equilibrium {
+                    "equilibrium"
+                } else {
+                    "duration"
+                },
+                r.kinetic_energy_ratio,
+                r.max_speed
+            );
+        }
+        eprintln!(
+            "done: {} steps in {:.1} s ({:.2e} particle-steps/s); {} snapshots in {}; summary in {}",
+            sim.step,
+            wall_before + wall,
+            summary.particle_steps_per_second,
+            snapshots.count(),
+            snapshots.pvd_path().display(),
+            summary_path.display()
+        );
+    }
+    Ok(())
+}
+
+/// The error of a failed step, with where the last good output is.
+fn failure_message(e: SimulationError, dir: &Path, pvd: &Path) -> anyhow::Error {
+    let last = last_snapshot(pvd);
+    let checkpoint = checkpoint::candidates(dir).into_iter().next();
+    let mut text = e.to_string();
+    match last {
+        Some((t, file)) => text.push_str(&format!(
+            "\nlast snapshot written: {} (t = {t:.4} s)",
+            dir.join(file).display()
+        )),
+        None => text.push_str("\nno snapshot written yet"),
+    }
+    if let Some(c) = checkpoint {
+        text.push_str(&format!(
+            "\nlast checkpoint: {} (resume from it with `geosph resume {}` after fixing the cause)",
+            c.display(),
+            dir.display()
+        ));
+    }
+    anyhow::anyhow!(text)
+}
+
+/// The newest entry of the run's `.pvd` index.
+fn last_snapshot(pvd: &Path) -> Option<(f64, String)> {
+    let text = std::fs::read_to_string(pvd).ok()?;
+    let line = text.lines().rev().find(|l| l.contains("<DataSet"))?;
+    let field = |key: &str| {
+        let start = line.find(&format!("{key}=\""))? + key.len() + 2;
+        let end = line[start..].find('"')? + start;
+        Some(line[start..end].to_string())
+    };
+    Some((field("timestep")?.parse().ok()?, field("file")?))
+}
+
+fn relative(dir: &Path, path: &Path) -> String {
+    path.strip_prefix(dir).unwrap_or(path).display().to_string()
+}

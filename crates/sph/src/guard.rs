@@ -1,0 +1,258 @@
+//! Run guards: cheap checks after every step that stop a run which has gone wrong (a value that
+//! is not finite, a particle moving implausibly fast or leaving the region the model can reach,
+//! a time step that collapses) with a diagnostic, instead of letting it run on and fill the disk
+//! with garbage. One parallel pass over the real particles, a few comparisons each.
+
+use crate::simulation::Simulation;
+use geosph_core::Vec2;
+use rayon::prelude::*;
+
+/// Thresholds of the guards.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Guards {
+    /// Largest admissible particle speed, m/s. Strong-motion ground velocities stay below
+    /// 3 m/s and flow slides below about 30 m/s; default 100 m/s.
+    pub max_speed: f64,
+    /// Lower-left corner of the region particles may reach, m.
+    pub bounds_min: Vec2,
+    /// Upper-right corner of that region, m.
+    pub bounds_max: Vec2,
+    /// Smallest admissible time step as a fraction of the run's first time step (–); the
+    /// CFL step shrinks like 1/(c + |v|), so a hundredfold drop means the state has blown up.
+    pub min_time_step_ratio: f64,
+}
+
+/// Default speed limit, m/s.
+pub const DEFAULT_MAX_SPEED: f64 = 100.0;
+/// Default time-step collapse ratio (–).
+pub const DEFAULT_MIN_TIME_STEP_RATIO: f64 = 1e-3;
+
+impl Guards {
+    /// Defaults for a model whose particles start inside the box `min`–`max`: particles may
+    /// move the model's own width and height beyond it on every side.
+    pub fn around(min: Vec2, max: Vec2) -> Self {
+        let size = max - min;
+        Guards {
+            max_speed: DEFAULT_MAX_SPEED,
+            bounds_min: min - size,
+            bounds_max: max + size,
+            min_time_step_ratio: DEFAULT_MIN_TIME_STEP_RATIO,
+        }
+    }
+}
+
+/// What a guard found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Quantity {
+    /// A position, velocity, stress or pore pressure that is NaN or infinite.
+    NonFinite(&'static str),
+    /// A speed above [`Guards::max_speed`].
+    Speed,
+    /// A position outside the guard bounds.
+    OutOfBounds,
+    /// A time step below [`Guards::min_time_step_ratio`] of the first one.
+    TimeStep,
+}
+
+/// One offending particle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Offender {
+    /// Particle id.
+    pub id: u32,
+    /// Position, m.
+    pub position: Vec2,
+    /// Material name.
+    pub material: String,
+    /// The offending value (speed in m/s, distance outside the bounds in m, NaN otherwise).
+    pub value: f64,
+}
+
+/// A guard that tripped.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Violation {
+    /// Which check.
+    pub quantity: Quantity,
+    /// Simulated time, s.
+    pub time: f64,
+    /// Step counter.
+    pub step: u64,
+    /// Number of particles that failed the check.
+    pub count: usize,
+    /// The worst of them (at most [`MAX_REPORTED`]).
+    pub worst: Vec<Offender>,
+    /// What the limit was, in words.
+    pub limit: String,
+    /// For a free-field column: which side.
+    pub column: Option<&'static str>,
+}
+
+/// Offending particles listed in a diagnostic.
+pub const MAX_REPORTED: usize = 5;
+
+impl std::fmt::Display for Violation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let what = match self.quantity {
+            Quantity::NonFinite(q) => format!("non-finite {q}"),
+            Quantity::Speed => "runaway velocity".into(),
+            Quantity::OutOfBounds => "particles leaving the domain".into(),
+            Quantity::TimeStep => "collapsing time step".into(),
+        };
+        write!(
+            f,
+            "run stopped by a guard at t = {:.6} s, step {}{}: {what} ({}), {} particle(s)",
+            self.time,
+            self.step,
+            self.column
+                .map_or(String::new(), |c| format!(" in the {c} free-field column")),
+            self.limit,
+            self.count
+        )?;
+        for o in &self.worst {
+            write!(
+                f,
+                "\n  particle {} ({}) at ({:.4}, {:.4}) m",
+                o.id, o.material, o.position.x, o.position.y
+            )?;
+            match self.quantity {
+                Quantity::Speed => write!(f, ": speed {:.4e} m/s", o.value)?,
+                Quantity::OutOfBounds => write!(f, ": {:.4e} m outside", o.value)?,
+                _ => {}
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Severity of one particle: `None` when it passes.
+#[derive(Debug, Clone, Copy)]
+enum Finding {
+    NonFinite(&'static str),
+    Speed(f64),
+    OutOfBounds(f64),
+}
+
+impl Simulation {
+    /// Checks the guards on the state after a step of `dt`; an error names the offenders.
+    pub fn check_guards(&self, dt: f64) -> Result<(), Violation> {
+        let g = self.guards;
+        let p = &self.particles;
+        let find = |i: usize| -> Option<Finding> {
+            let x = p.position[i];
+            let v = p.velocity_half[i];
+            if !x.is_finite() {
+                return Some(Finding::NonFinite("position"));
+            }
+            if !v.is_finite() {
+                return Some(Finding::NonFinite("velocity"));
+            }
+            let s = p.stress[i];
+            if !(s.xx.is_finite() && s.yy.is_finite() && s.zz.is_finite() && s.xy.is_finite()) {
+                return Some(Finding::NonFinite("stress"));
+            }
+            if !p.pore_pressure[i].is_finite() {
+                return Some(Finding::NonFinite("pore pressure"));
+            }
+            let speed2 = v.norm2();
+            if speed2 > g.max_speed * g.max_speed {
+                return Some(Finding::Speed(speed2.sqrt()));
+            }
+            let lo = g.bounds_min - x;
+            let hi = x - g.bounds_max;
+            let out = lo.x.max(hi.x).max(lo.y).max(hi.y);
+            // Periodic models wrap in x: only the vertical bounds apply there.
+            let out = if self.periodic.is_some() {
+                lo.y.max(hi.y)
+            } else {
+                out
+            };
+            if out > 0.0 {
+                return Some(Finding::OutOfBounds(out));
+            }
+            None
+        };
+        // Cheap first pass: is anything wrong at all?
+        let any = (0..p.n_real)
+            .into_par_iter()
+            .with_min_len(crate::PAR_MIN_LEN)
+            .any(|i| find(i).is_some());
+        let dt_collapsed = self.first_time_step > 0.0
+            && self.settings.fixed_time_step.is_none()
+            && dt < g.min_time_step_ratio * self.first_time_step;
+        if !any && !dt_collapsed {
+            return Ok(());
+        }
+        let offender = |i: usize, value: f64| Offender {
+            id: p.id[i],
+            position: p.position[i],
+            material: self.materials[p.material[i] as usize].name.clone(),
+            value,
+        };
+        let mut findings: Vec<(usize, Finding)> = (0..p.n_real)
+            .filter_map(|i| find(i).map(|f| (i, f)))
+            .collect();
+        // Report the most serious kind: non-finite, then speed, then bounds.
+        let rank = |f: &Finding| match f {
+            Finding::NonFinite(_) => 0,
+            Finding::Speed(_) => 1,
+            Finding::OutOfBounds(_) => 2,
+        };
+        let (quantity, limit, worst, count) = if let Some(top) =
+            findings.iter().map(|(_, f)| rank(f)).min()
+        {
+            findings.retain(|(_, f)| rank(f) == top);
+            let value = |f: &Finding| match f {
+                Finding::Speed(v) | Finding::OutOfBounds(v) => *v,
+                Finding::NonFinite(_) => f64::NAN,
+            };
+            findings.sort_by(|a, b| value(&b.1).total_cmp(&value(&a.1)));
+            let (quantity, limit) = match findings[0].1 {
+                Finding::NonFinite(q) => (Quantity::NonFinite(q), "NaN or infinite".to_string()),
+                Finding::Speed(_) => (
+                    Quantity::Speed,
+                    format!("limit {} m/s, [guards] max_speed", g.max_speed),
+                ),
+                Finding::OutOfBounds(_) => (
+                    Quantity::OutOfBounds,
+                    format!(
+                        "bounds x {:.2} to {:.2} m, y {:.2} to {:.2} m, [guards] domain_margin",
+                        g.bounds_min.x, g.bounds_max.x, g.bounds_min.y, g.bounds_max.y
+                    ),
+                ),
+            };
+            let worst = findings
+                .iter()
+                .take(MAX_REPORTED)
+                .map(|(i, f)| offender(*i, value(f)))
+                .collect();
+            (quantity, limit, worst, findings.len())
+        } else {
+            // The time step collapsed: name the particles that set it (fastest first).
+            let mut order: Vec<usize> = (0..p.n_real).collect();
+            let speed = |i: usize| self.work.sound_speed[i] + p.velocity_half[i].norm();
+            order.sort_by(|&a, &b| speed(b).total_cmp(&speed(a)));
+            let worst = order
+                .iter()
+                .take(MAX_REPORTED)
+                .map(|&i| offender(i, speed(i)))
+                .collect();
+            (
+                Quantity::TimeStep,
+                format!(
+                    "dt = {dt:.3e} s, below {} of the first step {:.3e} s, [guards] min_time_step_ratio",
+                    g.min_time_step_ratio, self.first_time_step
+                ),
+                worst,
+                0,
+            )
+        };
+        Err(Violation {
+            quantity,
+            time: self.time,
+            step: self.step,
+            count,
+            worst,
+            limit,
+            column: None,
+        })
+    }
+}
