@@ -96,8 +96,16 @@ fn proc_status_kb(key: &str) -> Option<f64> {
 pub fn run_workload(name: &str, steps: u64, scale: f64) -> Result<BenchResult, String> {
     let rss_before = current_rss();
     let text = workload_text(name, scale)?;
-    let plan: Plan = geosph_io::plan::from_text(&text, Path::new(name), Path::new("."), name)
-        .map_err(|e| e.to_string())?;
+    // The scaled workload is meant to go beyond the default size limits.
+    let limits = geosph_io::plan::Limits::default().with_force(true);
+    let plan: Plan = geosph_io::plan::from_text_with_limits(
+        &text,
+        Path::new(name),
+        Path::new("."),
+        name,
+        &limits,
+    )
+    .map_err(|e| e.to_string())?;
     let stab = plan.stages[0].stabilisation;
     let mut sim = Simulation::build(plan.model).map_err(|e| e.to_string())?;
     let dt = sim

@@ -61,6 +61,10 @@ enum Command {
         /// (`10min`), or `off`; Ctrl-C / SIGTERM always write one.
         #[arg(long, default_value = run::DEFAULT_CHECKPOINT_EVERY)]
         checkpoint_every: String,
+        /// Run a model beyond the resource limits (5 million particles, 80 % of the
+        /// machine's memory).
+        #[arg(long)]
+        force: bool,
     },
     /// Continue an interrupted or killed run from the newest usable checkpoint in its output
     /// folder; snapshots, probe and results files continue without gaps or duplicates.
@@ -103,6 +107,10 @@ enum Command {
     Check {
         /// Case file (TOML).
         case: PathBuf,
+        /// Check a model beyond the resource limits (5 million particles, 80 % of the
+        /// machine's memory) instead of refusing it.
+        #[arg(long)]
+        force: bool,
     },
     /// Run a laboratory test on one material point (triaxial, simple shear, strain path) and
     /// write its history as CSV; cyclic tests print a one-line JSON summary on stdout.
@@ -196,12 +204,14 @@ fn main() -> ExitCode {
             threads,
             quiet,
             checkpoint_every,
+            force,
         } => run_command(
             case.as_deref(),
             output.as_deref(),
             threads,
             quiet,
             &checkpoint_every,
+            force,
         ),
         Command::Resume {
             outdir,
@@ -210,7 +220,7 @@ fn main() -> ExitCode {
             quiet,
             checkpoint_every,
         } => resume_command(&outdir, case.as_deref(), threads, quiet, &checkpoint_every),
-        Command::Check { case } => check(&case),
+        Command::Check { case, force } => check(&case, force),
         Command::Bench {
             workload,
             steps,
@@ -263,25 +273,31 @@ fn plot_command(outdir: &Path) -> Result<(), Failure> {
     Ok(())
 }
 
-pub(crate) fn load_plan(case: Option<&Path>) -> Result<Plan, Failure> {
+/// Loads a case (the built-in quickstart without one); a model beyond the resource limits
+/// (particle count, memory) is refused with its estimate unless `force`.
+pub(crate) fn load_plan(case: Option<&Path>, force: bool) -> Result<Plan, Failure> {
+    let limits = geosph_io::plan::Limits::default().with_force(force);
     match case {
-        Some(path) => Ok(geosph_io::load(path)?),
-        None => Ok(geosph_io::plan::from_text(
+        Some(path) => Ok(geosph_io::plan::load_with_limits(path, &limits)?),
+        None => Ok(geosph_io::plan::from_text_with_limits(
             geosph_io::templates::QUICKSTART,
             Path::new("quickstart (built-in)"),
             Path::new("."),
             "quickstart",
+            &limits,
         )?),
     }
 }
 
 pub(crate) fn build(plan: &Plan) -> Result<Simulation, Failure> {
-    Simulation::build(plan.model.clone()).map_err(|e| match e {
+    let mut sim = Simulation::build(plan.model.clone()).map_err(|e| match e {
         SimulationError::Invalid(msg) => {
             Failure::Input(format!("{}: {msg}", plan.source.display()))
         }
         other => Failure::Run(other.into()),
-    })
+    })?;
+    plan.guards.apply(&mut sim);
+    Ok(sim)
 }
 
 fn set_threads(threads: Option<usize>) -> Result<usize, Failure> {
@@ -303,10 +319,11 @@ fn run_command(
     threads: Option<usize>,
     quiet: bool,
     checkpoint_every: &str,
+    force: bool,
 ) -> Result<(), Failure> {
     let checkpoint_every = run::CheckpointEvery::parse(checkpoint_every).map_err(Failure::Input)?;
     let threads = set_threads(threads)?;
-    let plan = load_plan(case)?;
+    let plan = load_plan(case, force)?;
     let dir = plan.output_dir(output);
     run::run(
         plan,
@@ -340,8 +357,8 @@ fn resume_command(
     )
 }
 
-fn check(case: &Path) -> Result<(), Failure> {
-    let plan = load_plan(Some(case))?;
+fn check(case: &Path, force: bool) -> Result<(), Failure> {
+    let plan = load_plan(Some(case), force)?;
     let mut sim = build(&plan)?;
     let stab = plan.stages[0].stabilisation;
     let dt = sim
@@ -350,6 +367,22 @@ fn check(case: &Path) -> Result<(), Failure> {
     let n_real = sim.particles.n_real;
     let n_total = sim.particles.len();
     outln!("case `{}` ({}): valid", plan.name, plan.source.display());
+    let limits = geosph_io::plan::Limits::default();
+    outln!(
+        "size: {}; limits {} particles{}{}",
+        plan.estimate.describe(),
+        limits.max_particles,
+        if limits.max_memory_bytes == u64::MAX {
+            String::new()
+        } else {
+            format!(", {:.1} GB", limits.max_memory_bytes as f64 / 1e9)
+        },
+        if limits.exceeded_by(&plan.estimate).is_some() {
+            " (exceeded: --force given)"
+        } else {
+            ""
+        }
+    );
     outln!(
         "particles: {n_real} real + {} boundary (spacing {} m, h = {:.4} m)",
         n_total - n_real,

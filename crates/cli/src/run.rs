@@ -148,7 +148,7 @@ pub fn resume(dir: PathBuf, case_override: Option<&Path>, opts: RunOptions) -> R
         )));
     }
     let plan = match case_override {
-        Some(c) => crate::load_plan(Some(c))?,
+        Some(c) => crate::load_plan(Some(c), true)?,
         None => {
             let path = manifest_path(&dir);
             let text = std::fs::read_to_string(&path).map_err(|e| {
@@ -168,7 +168,7 @@ pub fn resume(dir: PathBuf, case_override: Option<&Path>, opts: RunOptions) -> R
                     )));
                 }
             }
-            crate::load_plan(m.case.as_deref())?
+            crate::load_plan(m.case.as_deref(), true)?
         }
     };
     let fingerprint = checkpoint::fingerprint(&plan);

@@ -41,6 +41,45 @@ pub struct Case {
     /// Snapshot and history output.
     #[serde(default)]
     pub output: Output,
+    /// Thresholds of the run guards.
+    #[serde(default)]
+    pub guards: GuardsSpec,
+}
+
+/// `[guards]`: when a run is stopped as having gone wrong (docs/reliability.md).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GuardsSpec {
+    /// Largest admissible particle speed, m/s (default 100).
+    #[serde(default = "default_max_speed")]
+    pub max_speed: f64,
+    /// How far particles may go beyond the model's initial bounding box, in model widths
+    /// (x) and heights (y) (default 1).
+    #[serde(default = "default_domain_margin")]
+    pub domain_margin: f64,
+    /// Smallest admissible time step as a fraction of the first one (default 1e-3).
+    #[serde(default = "default_min_time_step_ratio")]
+    pub min_time_step_ratio: f64,
+}
+
+fn default_max_speed() -> f64 {
+    geosph_sph::guard::DEFAULT_MAX_SPEED
+}
+fn default_domain_margin() -> f64 {
+    1.0
+}
+fn default_min_time_step_ratio() -> f64 {
+    geosph_sph::guard::DEFAULT_MIN_TIME_STEP_RATIO
+}
+
+impl Default for GuardsSpec {
+    fn default() -> Self {
+        GuardsSpec {
+            max_speed: default_max_speed(),
+            domain_margin: default_domain_margin(),
+            min_time_step_ratio: default_min_time_step_ratio(),
+        }
+    }
 }
 
 /// `[case]`: descriptive metadata.

@@ -177,19 +177,7 @@ pub fn write(
             path: outdir.to_path_buf(),
             source: std::io::Error::other(e.to_string()),
         })?;
-    let payload = payload.into_bytes();
-    let mut head = Encoder::new();
-    head.put(header);
-    let head = head.into_bytes();
-    let mut bytes = Vec::with_capacity(payload.len() + head.len() + 40);
-    bytes.extend_from_slice(MAGIC);
-    bytes.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
-    bytes.extend_from_slice(&(head.len() as u64).to_le_bytes());
-    bytes.extend_from_slice(&head);
-    bytes.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-    bytes.extend_from_slice(&payload);
-    let crc = crc32fast::hash(&bytes);
-    bytes.extend_from_slice(&crc.to_le_bytes());
+    let bytes = file_bytes(header, &payload.into_bytes());
     let path = dir.join(file_name(header.step));
     let tmp = dir.join(format!(".{}.tmp", file_name(header.step)));
     {
@@ -213,6 +201,24 @@ pub fn write(
         bytes: bytes.len(),
         seconds: start.elapsed().as_secs_f64(),
     })
+}
+
+/// The bytes of a checkpoint file holding `header` and `payload` (layout in the module
+/// documentation).
+fn file_bytes(header: &Header, payload: &[u8]) -> Vec<u8> {
+    let mut head = Encoder::new();
+    head.put(header);
+    let head = head.into_bytes();
+    let mut bytes = Vec::with_capacity(payload.len() + head.len() + 40);
+    bytes.extend_from_slice(MAGIC);
+    bytes.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    bytes.extend_from_slice(&(head.len() as u64).to_le_bytes());
+    bytes.extend_from_slice(&head);
+    bytes.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    bytes.extend_from_slice(payload);
+    let crc = crc32fast::hash(&bytes);
+    bytes.extend_from_slice(&crc.to_le_bytes());
+    bytes
 }
 
 /// The checkpoint files of `dir` with their step numbers (any order).
@@ -372,4 +378,69 @@ pub fn restore(
         .map_err(|e| damaged(format!("output state: {e}")))?;
     d.finish().map_err(|e| damaged(e.to_string()))?;
     Ok(progress)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn header() -> Header {
+        Header {
+            geosph_version: env!("CARGO_PKG_VERSION").into(),
+            case_fingerprint: 42,
+            step: 7,
+            time: 0.125,
+            stage: 1,
+            wall_time: 3.0,
+        }
+    }
+
+    #[test]
+    fn every_truncation_and_every_flipped_byte_is_detected() {
+        let dir = tempfile_dir("damage");
+        let path = dir.join("c.gsck");
+        let payload: Vec<u8> = (0..300u32).map(|i| (i * 7 % 251) as u8).collect();
+        let good = file_bytes(&header(), &payload);
+        std::fs::write(&path, &good).unwrap();
+        let back = read(&path).unwrap();
+        assert_eq!(back.header, header());
+        assert_eq!(back.payload, payload);
+        for n in 0..good.len() {
+            std::fs::write(&path, &good[..n]).unwrap();
+            assert!(read(&path).is_err(), "a file cut at {n} bytes was accepted");
+        }
+        for k in 0..good.len() {
+            let mut bad = good.clone();
+            bad[k] ^= 0x01;
+            std::fs::write(&path, &bad).unwrap();
+            assert!(read(&path).is_err(), "a flip at byte {k} was accepted");
+        }
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn another_version_or_case_is_refused_by_name() {
+        let dir = tempfile_dir("foreign");
+        let path = dir.join("c.gsck");
+        let mut h = header();
+        h.geosph_version = "0.0.1".into();
+        std::fs::write(&path, file_bytes(&h, b"x")).unwrap();
+        let e = read(&path).and_then(|c| check(c, 42)).unwrap_err();
+        assert!(e.to_string().contains("geosph 0.0.1"), "{e}");
+        std::fs::write(&path, file_bytes(&header(), b"x")).unwrap();
+        let e = read(&path).and_then(|c| check(c, 43)).unwrap_err();
+        assert!(e.to_string().contains("another case"), "{e}");
+        let mut future = file_bytes(&header(), b"x");
+        future[8] = 9;
+        std::fs::write(&path, future).unwrap();
+        let e = read(&path).unwrap_err();
+        assert!(e.to_string().contains("format 9"), "{e}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    fn tempfile_dir(tag: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("geosph-ck-{tag}-{}", std::process::id()));
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
 }

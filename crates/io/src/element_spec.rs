@@ -428,7 +428,16 @@ fn build_test(
                                     "the initial shear modulus is not positive; give `gamma_increment`",
                                 ));
                             }
-                            4.0 * csr * sv0 / (g * spc as f64)
+                            let gi = 4.0 * csr * sv0 / (g * spc as f64);
+                            if !(gi > 0.0 && gi.is_finite()) {
+                                return Err(ctx.err(
+                                    tk("control"),
+                                    format!(
+                                        "the elastic estimate of the shear-strain increment, 4 csr σ'_v0 / (G steps_per_cycle) with G = {g:e} Pa, is {gi}: give `gamma_increment`"
+                                    ),
+                                ));
+                            }
+                            gi
                         }
                     };
                     ShearControl::Stress {

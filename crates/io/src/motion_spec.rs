@@ -424,7 +424,7 @@ pub fn parse_record_spec(text: &str, file: &Path) -> Result<RecordSpec, InputErr
             motion: TaggedMotion::Record(r),
         }) => Ok(r),
         Err(e) => {
-            let message = e.message().trim().to_string();
+            let message = crate::plan::toml_message(text, &e);
             // Unknown keys of a tagged table are reported at the table: point at the key.
             let unknown = message
                 .strip_prefix("unknown field `")

@@ -14,6 +14,7 @@ use geosph_motion::{Component, Motion, Ricker, SinePulse};
 use geosph_sph::boundary::walls::WallKind;
 use geosph_sph::lattice::Lattice;
 use geosph_sph::material::{Material, Saturation, Water};
+use geosph_sph::simulation::{FREE_FIELD_WIDTH, boundary_layers};
 use geosph_sph::stabilisation::StabilisationParams;
 use geosph_sph::stage::{Equilibrium, Stage, StageKind};
 use geosph_sph::{
@@ -49,6 +50,36 @@ pub struct Plan {
     pub output: Output,
     /// The parsed case (for reference and the summary).
     pub case: Case,
+    /// Particles and memory of the model, counted on the filled lattice.
+    pub estimate: ResourceEstimate,
+    /// Thresholds of the run guards (`[guards]`).
+    pub guards: GuardSettings,
+}
+
+/// Thresholds of the run guards from `[guards]` (see `geosph_sph::guard`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GuardSettings {
+    /// Largest admissible particle speed, m/s.
+    pub max_speed: f64,
+    /// Margin beyond the initial bounding box, in model widths and heights (–).
+    pub domain_margin: f64,
+    /// Smallest admissible time step as a fraction of the first one (–).
+    pub min_time_step_ratio: f64,
+}
+
+impl GuardSettings {
+    /// Applies the thresholds to a model built from this plan (and its free-field columns).
+    pub fn apply(&self, sim: &mut geosph_sph::Simulation) {
+        let set = |g: geosph_sph::guard::Guards| geosph_sph::guard::Guards {
+            max_speed: self.max_speed,
+            min_time_step_ratio: self.min_time_step_ratio,
+            ..g.with_margin(self.domain_margin)
+        };
+        sim.guards = set(sim.guards);
+        for ff in &mut sim.free_field {
+            ff.sim.guards = set(ff.sim.guards);
+        }
+    }
 }
 
 impl Plan {
@@ -65,13 +96,23 @@ impl Plan {
     }
 }
 
-/// Reads, parses, validates and builds a case file.
+/// Reads, parses, validates and builds a case file, refusing models beyond the default
+/// [`Limits`].
 pub fn load(path: &Path) -> Result<Plan, InputError> {
+    load_with_limits(path, &Limits::default())
+}
+
+/// Reads, parses, validates and builds a case file, refusing models beyond `limits` (unless
+/// `limits.force`).
+pub fn load_with_limits(path: &Path, limits: &Limits) -> Result<Plan, InputError> {
     let text = std::fs::read_to_string(path).map_err(|e| {
         InputError::file(
             path,
             match e.kind() {
                 std::io::ErrorKind::NotFound => "case file not found".to_string(),
+                std::io::ErrorKind::InvalidData => {
+                    "cannot read the case file: it is not UTF-8 text".to_string()
+                }
                 _ => format!("cannot read the case file: {e}"),
             },
         )
@@ -91,24 +132,257 @@ pub fn load(path: &Path) -> Result<Plan, InputError> {
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "case".into());
-    from_text(&text, path, &base_dir, &stem)
+    from_text_with_limits(&text, path, &base_dir, &stem, limits)
 }
 
-/// Parses and builds a case from its text; `source` names it in messages.
+/// Parses and builds a case from its text; `source` names it in messages. Refuses models
+/// beyond the default [`Limits`].
 pub fn from_text(
     text: &str,
     source: &Path,
     base_dir: &Path,
     stem: &str,
 ) -> Result<Plan, InputError> {
+    from_text_with_limits(text, source, base_dir, stem, &Limits::default())
+}
+
+/// As [`from_text`], refusing models beyond `limits` (unless `limits.force`).
+pub fn from_text_with_limits(
+    text: &str,
+    source: &Path,
+    base_dir: &Path,
+    stem: &str,
+    limits: &Limits,
+) -> Result<Plan, InputError> {
     let case: Case = toml::from_str(text).map_err(|e| parse_error(text, source, &e))?;
     let ctx = Ctx { text, source };
-    build(&ctx, case, base_dir, stem)
+    build(&ctx, case, base_dir, stem, limits)
+}
+
+/// Solver memory per particle, bytes, for [`ResourceEstimate::memory_bytes`]: BENCHMARKS.md
+/// measures 963 B per particle of solver arrays and 1,074 B of resident growth.
+pub const BYTES_PER_PARTICLE: u64 = 1_100;
+
+/// Memory per lattice cell, bytes (one `Option<u16>`).
+pub const BYTES_PER_CELL: u64 = 4;
+
+/// Hard cap on the lattice cells of a case, applied even when forced.
+pub const MAX_CELLS: usize = 200_000_000;
+
+/// Before the lattice is allocated, a case is refused when its bounding box holds more than
+/// this many times the particle limit in cells (so that a fuzzed spacing of 1e-9 m is refused
+/// at once); between the limit and this multiple the lattice is filled and counted exactly.
+pub const BOUNDING_BOX_SLACK: usize = 4;
+
+/// Default particle limit of [`Limits::default`].
+pub const DEFAULT_MAX_PARTICLES: usize = 5_000_000;
+
+/// The size of a model: particles of each kind, lattice cells and estimated memory.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ResourceEstimate {
+    /// Real (soil) particles.
+    pub real_particles: usize,
+    /// Boundary (dummy) particles of the walls and the base.
+    pub boundary_particles: usize,
+    /// Particles of the free-field columns (with their own base particles).
+    pub free_field_particles: usize,
+    /// Cells of the lattice (the domain's bounding box at the spacing).
+    pub lattice_cells: usize,
+    /// Estimated memory: [`BYTES_PER_PARTICLE`] per particle plus [`BYTES_PER_CELL`] per cell.
+    pub memory_bytes: u64,
+    /// True when counted on the filled lattice; false for the bounding-box upper bound.
+    pub exact: bool,
+}
+
+impl ResourceEstimate {
+    fn new(real: usize, boundary: usize, free_field: usize, cells: usize, exact: bool) -> Self {
+        let particles = real.saturating_add(boundary).saturating_add(free_field) as u64;
+        ResourceEstimate {
+            real_particles: real,
+            boundary_particles: boundary,
+            free_field_particles: free_field,
+            lattice_cells: cells,
+            memory_bytes: particles
+                .saturating_mul(BYTES_PER_PARTICLE)
+                .saturating_add((cells as u64).saturating_mul(BYTES_PER_CELL)),
+            exact,
+        }
+    }
+
+    /// All particles: real, boundary and free-field.
+    pub fn particles(&self) -> usize {
+        self.real_particles
+            .saturating_add(self.boundary_particles)
+            .saturating_add(self.free_field_particles)
+    }
+
+    /// Upper bound for an `nx × ny` lattice filled everywhere, with walls on both sides and the
+    /// base and free-field columns on both sides, `layers` boundary layers deep.
+    pub fn bounding_box(nx: usize, ny: usize, layers: usize) -> Self {
+        let cells = nx.saturating_mul(ny);
+        let boundary = layers.saturating_mul(
+            ny.saturating_mul(2)
+                .saturating_add(nx)
+                .saturating_add(2 * layers),
+        );
+        let column = FREE_FIELD_WIDTH.saturating_mul(ny.saturating_add(layers));
+        Self::new(cells, boundary, column.saturating_mul(2), cells, false)
+    }
+
+    /// Exact count for a model (the particles `Simulation::build` creates).
+    pub fn of_model(spec: &ModelSpec) -> Self {
+        let ratio = spec.settings.smoothing_length / spec.lattice.spacing;
+        Self::count(
+            &spec.lattice,
+            boundary_layers(ratio),
+            [spec.left, spec.right, spec.base],
+            [spec.seismic.free_field_left, spec.seismic.free_field_right],
+        )
+    }
+
+    /// Exact count on a filled lattice with the static-stage conditions `[left, right, base]`
+    /// and free-field columns `[left, right]`.
+    fn count(lat: &Lattice, layers: usize, sides: [SideCondition; 3], ff: [bool; 2]) -> Self {
+        let (nx, ny) = (lat.nx, lat.ny);
+        let wall = |c: SideCondition| matches!(c, SideCondition::Wall(_));
+        let occupied = |i: usize, j: usize| lat.cells[j * nx + i].is_some();
+        let real = lat.occupied();
+        let mut boundary = 0usize;
+        if nx > 0 && ny > 0 {
+            for (k, edge) in [(0usize, 0usize), (1, nx - 1)] {
+                if wall(sides[k]) {
+                    boundary += layers * (0..ny).filter(|&j| occupied(edge, j)).count();
+                }
+            }
+            if wall(sides[2]) {
+                let mut columns = (0..nx).filter(|&i| occupied(i, 0)).count();
+                if wall(sides[0]) && occupied(0, 0) {
+                    columns += layers;
+                }
+                if wall(sides[1]) && occupied(nx - 1, 0) {
+                    columns += layers;
+                }
+                boundary += layers * columns;
+            }
+        }
+        let mut free_field = 0usize;
+        if nx > 0 {
+            for (k, edge) in [(0usize, 0usize), (1, nx - 1)] {
+                if ff[k] {
+                    let rows = (0..ny).take_while(|&j| occupied(edge, j)).count();
+                    let base = if wall(sides[2]) { layers } else { 0 };
+                    free_field += FREE_FIELD_WIDTH * (rows + base);
+                }
+            }
+        }
+        Self::new(real, boundary, free_field, nx.saturating_mul(ny), true)
+    }
+
+    /// One line for messages: `N particles (R real + B boundary + F free-field), X GB`.
+    pub fn describe(&self) -> String {
+        format!(
+            "{}{} particles ({} real + {} boundary + {} free-field), about {} of memory",
+            if self.exact { "" } else { "up to " },
+            thousands(self.particles() as u64),
+            thousands(self.real_particles as u64),
+            thousands(self.boundary_particles as u64),
+            thousands(self.free_field_particles as u64),
+            gigabytes(self.memory_bytes),
+        )
+    }
+}
+
+/// Limits on the size of a model, checked while building a plan.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Limits {
+    /// Largest number of particles (real, boundary and free-field).
+    pub max_particles: usize,
+    /// Largest estimated memory, bytes (`u64::MAX`: no limit).
+    pub max_memory_bytes: u64,
+    /// Build the model whatever its size (the hard cap [`MAX_CELLS`] still applies).
+    pub force: bool,
+}
+
+impl Default for Limits {
+    /// [`DEFAULT_MAX_PARTICLES`] particles and 80 % of the machine's memory (no memory limit
+    /// when the machine's memory cannot be read).
+    fn default() -> Self {
+        Limits {
+            max_particles: DEFAULT_MAX_PARTICLES,
+            max_memory_bytes: machine_memory().map_or(u64::MAX, |m| m / 5 * 4),
+            force: false,
+        }
+    }
+}
+
+impl Limits {
+    /// These limits with `force` set as given.
+    pub fn with_force(mut self, force: bool) -> Self {
+        self.force = force;
+        self
+    }
+
+    /// Why `e` exceeds these limits, if it does (whatever `force`).
+    pub fn exceeded_by(&self, e: &ResourceEstimate) -> Option<String> {
+        let over_particles = e.particles() > self.max_particles;
+        let over_memory = e.memory_bytes > self.max_memory_bytes;
+        if !(over_particles || over_memory) {
+            return None;
+        }
+        let mut limits = Vec::new();
+        if over_particles {
+            limits.push(format!(
+                "the limit of {} particles",
+                thousands(self.max_particles as u64)
+            ));
+        }
+        if over_memory {
+            limits.push(format!(
+                "the memory limit of {}",
+                gigabytes(self.max_memory_bytes)
+            ));
+        }
+        Some(limits.join(" and "))
+    }
+}
+
+/// Total memory of the machine, bytes (`MemTotal` of `/proc/meminfo`), if readable.
+pub fn machine_memory() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemTotal:"))?;
+    let mut words = line["MemTotal:".len()..].split_whitespace();
+    let value: u64 = words.next()?.parse().ok()?;
+    let factor = match words.next().map(str::to_ascii_lowercase).as_deref() {
+        Some("kb") => 1024,
+        Some("mb") => 1024 * 1024,
+        Some("gb") => 1024 * 1024 * 1024,
+        None | Some("b") => 1,
+        Some(_) => return None,
+    };
+    value.checked_mul(factor).filter(|&m| m > 0)
+}
+
+/// `1234567` as `1,234,567`.
+fn thousands(n: u64) -> String {
+    let digits = n.to_string();
+    let mut out = String::new();
+    for (k, c) in digits.chars().enumerate() {
+        if k > 0 && (digits.len() - k) % 3 == 0 {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
+}
+
+/// Bytes as `12.34 GB` (10^9 bytes).
+fn gigabytes(bytes: u64) -> String {
+    format!("{:.2} GB", bytes as f64 / 1e9)
 }
 
 /// Turns a TOML parse or schema error into an [`InputError`] at the offending key.
 pub(crate) fn parse_error(text: &str, source: &Path, e: &toml::de::Error) -> InputError {
-    let message = e.message().trim().to_string();
+    let message = toml_message(text, e);
     let offset = e.span().map(|s| {
         let o = refine_unknown_field(text, s.start, &message);
         refine_invalid_type(text, o, &message)
@@ -118,6 +392,27 @@ pub(crate) fn parse_error(text: &str, source: &Path, e: &toml::de::Error) -> Inp
         location: offset.map(|o| line_column(text, o)),
         key: offset.and_then(|o| key_on_line(text, o)),
         message,
+    }
+}
+
+/// The message of a TOML error; the parser leaves it empty for some syntax errors (a stray
+/// control character, a value cut off by the end of the file), which get one here.
+pub(crate) fn toml_message(text: &str, e: &toml::de::Error) -> String {
+    let message = e.message().trim();
+    if !message.is_empty() {
+        return message.to_string();
+    }
+    let rest = e.span().and_then(|s| text.get(s.start..)).unwrap_or("");
+    let expected = "expected `key = value`, a `[table]` header or a `# comment`";
+    match rest.chars().next() {
+        None => {
+            "invalid TOML: the file ends where a value was expected (is it cut short?)".to_string()
+        }
+        Some(c) if c.is_control() || c.is_whitespace() => format!(
+            "invalid TOML: unexpected character U+{:04X} {c:?}; {expected}",
+            c as u32
+        ),
+        Some(c) => format!("invalid TOML: unexpected `{c}`; {expected}"),
     }
 }
 
@@ -233,6 +528,12 @@ fn refine_unknown_field(text: &str, start: usize, message: &str) -> usize {
     start
 }
 
+/// Smallest mass density accepted, kg/m³.
+pub const MIN_DENSITY: f64 = 1.0;
+
+/// Largest mass density accepted, kg/m³ (five times that of the densest metal).
+pub const MAX_DENSITY: f64 = 1e5;
+
 /// The text and name of an input file, for errors that point into it.
 pub(crate) struct Ctx<'a> {
     /// The file's text.
@@ -247,7 +548,8 @@ impl Ctx<'_> {
         InputError {
             file: self.source.to_path_buf(),
             location,
-            key: Some(path.to_string()),
+            // The document as a whole has no key (`the case defines no [[stage]]`).
+            key: (!path.0.is_empty()).then(|| path.to_string()),
             message: message.into(),
         }
     }
@@ -275,6 +577,20 @@ impl Ctx<'_> {
             Ok(v)
         } else {
             Err(self.err(path, format!("must be >= 0, found {v}")))
+        }
+    }
+
+    /// A mass density, kg/m³: finite and within [`MIN_DENSITY`, `MAX_DENSITY`] (values beyond
+    /// overflow the derived grain density and wave speeds, or stall the time step).
+    pub(crate) fn density(&self, path: KeyPath, v: f64) -> Result<f64, InputError> {
+        self.positive(path.clone(), v, "kg/m³")?;
+        if (MIN_DENSITY..=MAX_DENSITY).contains(&v) {
+            Ok(v)
+        } else {
+            Err(self.err(
+                path,
+                format!("a density must lie in [{MIN_DENSITY}, {MAX_DENSITY}] kg/m³, found {v}"),
+            ))
         }
     }
 
@@ -308,7 +624,7 @@ fn material(
     let Some(density) = spec.density() else {
         return Err(ctx.err(table, "missing field `density`"));
     };
-    let density = ctx.positive(table.clone().key("density"), density, "kg/m³")?;
+    let density = ctx.density(table.clone().key("density"), density)?;
     let built = material_model(ctx, &table, spec)?;
     let (saturated, permeability) = spec.hydraulics();
     let saturated = if saturated {
@@ -650,7 +966,13 @@ fn sanisand_model(
     Ok((AnyModel::Sanisand(Sanisand { params, sf }), k0))
 }
 
-fn build(ctx: &Ctx<'_>, case: Case, base_dir: &Path, stem: &str) -> Result<Plan, InputError> {
+fn build(
+    ctx: &Ctx<'_>,
+    case: Case,
+    base_dir: &Path,
+    stem: &str,
+    limits: &Limits,
+) -> Result<Plan, InputError> {
     // Domain.
     let d = &case.domain;
     let dk = |k: &str| KeyPath::root("domain").key(k);
@@ -684,11 +1006,13 @@ fn build(ctx: &Ctx<'_>, case: Case, base_dir: &Path, stem: &str) -> Result<Plan,
     };
     let nx = cells("x", d.x)?;
     let ny = cells("y", d.y)?;
-    const MAX_CELLS: usize = 200_000_000;
     if nx.saturating_mul(ny) > MAX_CELLS {
         return Err(ctx.err(
             dk("spacing"),
-            format!("{nx} × {ny} lattice cells exceed the limit of {MAX_CELLS}"),
+            format!(
+                "{nx} × {ny} lattice cells exceed the hard limit of {} cells (even with --force); use a larger spacing",
+                thousands(MAX_CELLS as u64)
+            ),
         ));
     }
     let ratio = ctx.range(
@@ -698,6 +1022,30 @@ fn build(ctx: &Ctx<'_>, case: Case, base_dir: &Path, stem: &str) -> Result<Plan,
         2.0,
         "h / spacing",
     )?;
+    let layers = boundary_layers(ratio);
+    // Refuse before allocating the lattice when its bounding box alone is far beyond the limits.
+    let bound = ResourceEstimate::bounding_box(nx, ny, layers);
+    if !limits.force
+        && (bound.lattice_cells > limits.max_particles.saturating_mul(BOUNDING_BOX_SLACK)
+            || (bound.lattice_cells as u64).saturating_mul(BYTES_PER_CELL)
+                > limits.max_memory_bytes)
+    {
+        let over = limits.exceeded_by(&bound).unwrap_or_else(|| {
+            format!(
+                "{} times the limit of {} particles in lattice cells",
+                BOUNDING_BOX_SLACK,
+                thousands(limits.max_particles as u64)
+            )
+        });
+        return Err(ctx.err(
+            dk("spacing"),
+            format!(
+                "the domain at spacing {dx} m is a lattice of {nx} × {ny} = {} cells: {}, beyond {over}; use a larger spacing, or use --force to run anyway",
+                thousands(bound.lattice_cells as u64),
+                bound.describe(),
+            ),
+        ));
+    }
     let gravity = ctx.non_negative(dk("gravity"), d.gravity)?;
 
     // Solver.
@@ -716,6 +1064,27 @@ fn build(ctx: &Ctx<'_>, case: Case, base_dir: &Path, stem: &str) -> Result<Plan,
         artificial_stress: ctx.non_negative(sk("artificial_stress"), s.artificial_stress)?,
     };
 
+    // Guards.
+    let gk = |k: &str| KeyPath::root("guards").key(k);
+    let g = &case.guards;
+    let guards = GuardSettings {
+        max_speed: ctx.positive(gk("max_speed"), g.max_speed, "m/s")?,
+        domain_margin: ctx.range(
+            gk("domain_margin"),
+            g.domain_margin,
+            0.0,
+            1e3,
+            "model sizes",
+        )?,
+        min_time_step_ratio: ctx.range(
+            gk("min_time_step_ratio"),
+            g.min_time_step_ratio,
+            0.0,
+            1.0,
+            "the fraction of the first time step",
+        )?,
+    };
+
     // Water.
     let water = match &case.water {
         None => None,
@@ -726,7 +1095,7 @@ fn build(ctx: &Ctx<'_>, case: Case, base_dir: &Path, stem: &str) -> Result<Plan,
                 table: ctx.finite(&wk("table"), w.table)?,
                 bulk_modulus: ctx.positive(wk("bulk_modulus"), w.bulk_modulus, "Pa")?,
                 unit_weight: ctx.positive(wk("unit_weight"), w.unit_weight, "N/m³")?,
-                density: ctx.positive(wk("density"), w.density, "kg/m³")?,
+                density: ctx.density(wk("density"), w.density)?,
                 drained_surface: b.surface_drainage == DrainageSpec::Drained,
                 inertial_seepage: w.inertial_seepage,
             })
@@ -879,6 +1248,26 @@ fn build(ctx: &Ctx<'_>, case: Case, base_dir: &Path, stem: &str) -> Result<Plan,
             "periodic sides must be periodic on both left and right",
         ));
     }
+    let estimate = ResourceEstimate::count(
+        &lattice,
+        layers,
+        [left, right, base],
+        [
+            b.dynamic_left == DynamicSideSpec::FreeField,
+            b.dynamic_right == DynamicSideSpec::FreeField,
+        ],
+    );
+    if !limits.force {
+        if let Some(over) = limits.exceeded_by(&estimate) {
+            return Err(ctx.err(
+                dk("spacing"),
+                format!(
+                    "at spacing {dx} m the model needs {}, beyond {over}; use a larger spacing, or use --force to run anyway",
+                    estimate.describe()
+                ),
+            ));
+        }
+    }
     let h = ratio * dx;
     if left == SideCondition::Periodic && (nx as f64 * dx) < 2.0 * h + dx {
         return Err(ctx.err(
@@ -901,6 +1290,14 @@ fn build(ctx: &Ctx<'_>, case: Case, base_dir: &Path, stem: &str) -> Result<Plan,
             let amplitude = ctx.finite(&mk("amplitude"), r.amplitude)?;
             let f = ctx.positive(mk("peak_frequency"), r.peak_frequency, "Hz")?;
             let mut w = Ricker::new(amplitude, f);
+            if !w.t0.is_finite() {
+                return Err(ctx.err(
+                    mk("peak_frequency"),
+                    format!(
+                        "the peak frequency {f} Hz is too small: the wavelet's centre 1.5 / f is not finite"
+                    ),
+                ));
+            }
             if let Some(t0) = r.t0 {
                 w.t0 = ctx.non_negative(mk("t0"), t0)?;
             }
@@ -917,6 +1314,14 @@ fn build(ctx: &Ctx<'_>, case: Case, base_dir: &Path, stem: &str) -> Result<Plan,
             let frequency = ctx.positive(mk("frequency"), s.frequency, "Hz")?;
             let cycles = ctx.positive(mk("cycles"), s.cycles, "")?;
             let t_start = ctx.non_negative(mk("start"), s.start)?;
+            if !(t_start + cycles / frequency).is_finite() {
+                return Err(ctx.err(
+                    mk("cycles"),
+                    format!(
+                        "the pulse of {cycles} cycles at {frequency} Hz starting at {t_start} s never ends (its end time is not finite)"
+                    ),
+                ));
+            }
             Some((
                 Motion::Sine(SinePulse {
                     amplitude,
@@ -946,7 +1351,7 @@ fn build(ctx: &Ctx<'_>, case: Case, base_dir: &Path, stem: &str) -> Result<Plan,
                     "a compliant base needs a `fixed` or `free-slip` base for the static stages",
                 ));
             }
-            let density = ctx.positive(hk("density"), h.density, "kg/m³")?;
+            let density = ctx.density(hk("density"), h.density)?;
             let (cs, cp) = match (
                 h.shear_wave_speed,
                 h.p_wave_speed,
@@ -984,6 +1389,14 @@ fn build(ctx: &Ctx<'_>, case: Case, base_dir: &Path, stem: &str) -> Result<Plan,
                     ));
                 }
             };
+            if !(cs > 0.0 && cs.is_finite() && cp.is_finite()) {
+                return Err(ctx.err(
+                    hk("density"),
+                    format!(
+                        "the half-space's wave speeds come out as Vs = {cs} m/s, Vp = {cp} m/s: expected finite speeds (check the density {density} kg/m³ and the moduli)"
+                    ),
+                ));
+            }
             Some(HalfSpace {
                 density,
                 s_wave_speed: cs,
@@ -1141,6 +1554,16 @@ fn build(ctx: &Ctx<'_>, case: Case, base_dir: &Path, stem: &str) -> Result<Plan,
         ctx.finite(&pk("position"), p.position[0])?;
         ctx.finite(&pk("position"), p.position[1])?;
         let pos = Vec2::new(p.position[0], p.position[1]);
+        if pos.x < d.x[0] - dx || pos.x > d.x[1] + dx || pos.y < d.y[0] - dx || pos.y > d.y[1] + dx
+        {
+            return Err(ctx.err(
+                pk("position"),
+                format!(
+                    "probe ({}, {}) lies outside the domain x = [{}, {}], y = [{}, {}]",
+                    pos.x, pos.y, d.x[0], d.x[1], d.y[0], d.y[1]
+                ),
+            ));
+        }
         let (ci, cj) = (
             ((pos.x - origin.x) / dx).floor() as isize,
             ((pos.y - origin.y) / dx).floor() as isize,
@@ -1218,6 +1641,8 @@ fn build(ctx: &Ctx<'_>, case: Case, base_dir: &Path, stem: &str) -> Result<Plan,
         probes,
         output: case.output.clone(),
         case,
+        estimate,
+        guards,
     })
 }
 

@@ -223,6 +223,11 @@ pub fn butterworth_lowpass(x: &[f64], dt: f64, corner: f64, order: u32) -> Vec<f
     buf[..n].iter().map(|c| c.re / m as f64).collect()
 }
 
+/// Largest number of samples of a processed record (the record and its padding): 10 million
+/// samples, 8 hours at 0.003 s. Beyond it the series and the filter's buffers (about 100 B
+/// per sample) would not fit in memory; a hostile step or padding is refused instead.
+pub const MAX_PROCESSED_SAMPLES: usize = 10_000_000;
+
 /// Largest absolute value (0 for an empty slice).
 fn max_abs(x: &[f64]) -> f64 {
     x.iter().fold(0.0f64, |m, v| m.max(v.abs()))
@@ -296,7 +301,15 @@ pub fn process(input: &Accelerogram, p: &Processing) -> Result<Record, MotionErr
             v[k] *= w;
         }
     }
-    let pad = (p.padding / dt).round() as usize;
+    let pad = (p.padding / dt).round();
+    if n > MAX_PROCESSED_SAMPLES || pad > (MAX_PROCESSED_SAMPLES - n) as f64 {
+        return invalid(format!(
+            "the record of {n} samples at dt = {dt} s with {} s of padding would hold {:.3e} samples, more than {MAX_PROCESSED_SAMPLES} (check the time step and the padding)",
+            p.padding,
+            n as f64 + pad
+        ));
+    }
+    let pad = pad as usize;
     a.resize(n + pad, 0.0);
     v.resize(n + pad, 0.0);
     if let Some(fc) = p.lowpass {
@@ -320,6 +333,15 @@ pub fn process(input: &Accelerogram, p: &Processing) -> Result<Record, MotionErr
         v.iter_mut().for_each(|x| *x *= scale);
     }
     let d = integrate(&v, dt);
+    for (series, what) in [(&a, "acceleration"), (&v, "velocity"), (&d, "displacement")] {
+        if let Some(k) = series.iter().position(|x| !x.is_finite()) {
+            return invalid(format!(
+                "the processed {what} overflows at sample {} (t = {:.6} s): the values, the time step or the scaling are too large",
+                k + 1,
+                k as f64 * dt
+            ));
+        }
+    }
     Ok(Record::from_parts(
         dt,
         a,

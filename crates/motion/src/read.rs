@@ -367,7 +367,8 @@ pub fn parse_at2(text: &str, source: &Path) -> Result<RawSeries, ReadError> {
         ));
     }
     let npts = npts as usize;
-    let mut values = Vec::with_capacity(npts);
+    // NPTS is not trusted for the allocation: a value takes at least two bytes of the text.
+    let mut values = Vec::with_capacity(npts.min(text.len() / 2 + 1));
     let mut last_line = hl;
     for (i, line) in lines.iter().enumerate().skip(hline + 1) {
         for (col, tok) in tokens(line) {
@@ -485,6 +486,13 @@ pub fn parse_two_column(text: &str, source: &Path) -> Result<RawSeries, ReadErro
     }
     let (t0, tn) = (rows[0].1, rows[rows.len() - 1].1);
     let dt = (tn - t0) / (rows.len() - 1) as f64;
+    if !(dt > 0.0 && dt.is_finite() && (tn - t0).is_finite()) {
+        return Err(ReadError::at(
+            source,
+            rows[rows.len() - 1].0,
+            format!("the time span from {t0} s to {tn} s is too large to give a finite time step"),
+        ));
+    }
     for w in rows.windows(2) {
         if w[1].1 <= w[0].1 {
             return Err(ReadError::at(

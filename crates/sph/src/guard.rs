@@ -18,8 +18,10 @@ pub struct Guards {
     /// Upper-right corner of that region, m.
     pub bounds_max: Vec2,
     /// Smallest admissible time step as a fraction of the run's first time step (–); the
-    /// CFL step shrinks like 1/(c + |v|), so a hundredfold drop means the state has blown up.
+    /// CFL step shrinks like 1/(c + |v|), so a thousandfold drop means the state has blown up.
     pub min_time_step_ratio: f64,
+    /// Bounding box of all particles when the model was built (lower-left, upper-right), m.
+    pub model_box: (Vec2, Vec2),
 }
 
 /// Default speed limit, m/s.
@@ -31,13 +33,24 @@ impl Guards {
     /// Defaults for a model whose particles start inside the box `min`–`max`: particles may
     /// move the model's own width and height beyond it on every side.
     pub fn around(min: Vec2, max: Vec2) -> Self {
-        let size = max - min;
         Guards {
             max_speed: DEFAULT_MAX_SPEED,
-            bounds_min: min - size,
-            bounds_max: max + size,
+            bounds_min: min,
+            bounds_max: max,
             min_time_step_ratio: DEFAULT_MIN_TIME_STEP_RATIO,
+            model_box: (min, max),
         }
+        .with_margin(1.0)
+    }
+
+    /// The bounds `margin` times the model's width (in x) and height (in y) beyond its
+    /// initial bounding box on every side.
+    pub fn with_margin(mut self, margin: f64) -> Self {
+        let (min, max) = self.model_box;
+        let size = (max - min) * margin;
+        self.bounds_min = min - size;
+        self.bounds_max = max + size;
+        self
     }
 }
 

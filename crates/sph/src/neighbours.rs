@@ -121,20 +121,22 @@ impl CellGrid {
             hi = Vec2::ZERO;
         }
         let extent = (hi.x - lo.x).max(hi.y - lo.y);
-        let (origin_x, cell_x, nx) = match periodic {
-            Some(p) => {
-                let nx = ((p.width / cell_size).floor() as usize).max(1);
-                (p.x_min, p.width / nx as f64, nx)
-            }
-            None => {
-                let nx = ((hi.x - lo.x) / cell_size).floor() as usize + 1;
-                (lo.x, cell_size, nx)
-            }
+        // Cell counts in floating point first: a position far away (1e300 m) must give an
+        // error, not a count that wraps around in the integer conversion.
+        let nx_f = match periodic {
+            Some(p) => (p.width / cell_size).floor().max(1.0),
+            None => ((hi.x - lo.x) / cell_size).floor() + 1.0,
         };
-        let ny = ((hi.y - lo.y) / cell_size).floor() as usize + 1;
-        if nx.saturating_mul(ny) > MAX_CELLS {
+        let ny_f = ((hi.y - lo.y) / cell_size).floor() + 1.0;
+        let cells = nx_f * ny_f;
+        if cells.is_nan() || cells > MAX_CELLS as f64 {
             return Err(NeighbourError::DomainTooLarge { extent });
         }
+        let (nx, ny) = (nx_f as usize, ny_f as usize);
+        let (origin_x, cell_x) = match periodic {
+            Some(p) => (p.x_min, p.width / nx as f64),
+            None => (lo.x, cell_size),
+        };
         self.origin = Vec2::new(origin_x, lo.y);
         self.cell_x = cell_x;
         self.cell_y = cell_size;
@@ -683,6 +685,23 @@ pub const PAIR_CHUNK: usize = CHUNK;
 mod tests {
     use super::*;
     use proptest::prelude::*;
+
+    /// Regression (found by the checkpoint fuzz test): a finite position very far away made
+    /// the cell count wrap around to zero in the integer conversion and the binning panic.
+    #[test]
+    fn a_particle_far_away_is_an_error_not_a_panic() {
+        let mut grid = CellGrid::default();
+        for far in [1e300, 1e20, -1e300] {
+            let positions = [Vec2::ZERO, Vec2::new(far, 0.0)];
+            let err = grid.build(&positions, 0.5, None).unwrap_err();
+            assert!(
+                matches!(err, NeighbourError::DomainTooLarge { .. }),
+                "{err}"
+            );
+            let positions = [Vec2::ZERO, Vec2::new(0.0, far)];
+            assert!(grid.build(&positions, 0.5, None).is_err());
+        }
+    }
 
     fn brute_force(
         positions: &[Vec2],

@@ -248,8 +248,9 @@ impl Simulation {
                 self.boundaries.len()
             )));
         }
+        let n = self.particles.len();
         for b in &mut self.boundaries {
-            b.restore_state(d)?;
+            b.restore_state(d, n)?;
         }
         let n_ff: usize = d.get()?;
         if n_ff != self.free_field.len() {

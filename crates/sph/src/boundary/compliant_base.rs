@@ -181,11 +181,16 @@ impl BoundaryCondition for CompliantBase {
         e.put(&self.static_above);
     }
 
-    fn restore_state(&mut self, d: &mut Decoder<'_>) -> Result<(), DecodeError> {
-        self.wall.restore_state(d)?;
+    fn restore_state(
+        &mut self,
+        d: &mut Decoder<'_>,
+        n_particles: usize,
+    ) -> Result<(), DecodeError> {
+        self.wall.restore_state(d, n_particles)?;
         let n = self.wall.particles().len();
         self.active = d.get()?;
         self.above = d.column("compliant-base neighbours", n)?;
+        super::check_indices("compliant-base neighbours", &self.above, n_particles)?;
         self.static_stress = d.column("compliant-base static stress", n)?;
         self.static_above = d.column("compliant-base static stress above", n)?;
         Ok(())

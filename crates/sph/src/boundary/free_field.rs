@@ -172,8 +172,20 @@ impl FreeFieldColumn {
 
     /// Restores what [`FreeFieldColumn::save_state`] wrote.
     pub fn restore_state(&mut self, d: &mut Decoder<'_>) -> Result<(), DecodeError> {
-        self.static_stress = d.get()?;
-        self.profile = d.get()?;
+        self.static_stress = d.column("free-field static row stresses", self.rows)?;
+        let profile: FreeFieldProfile = d.get()?;
+        let n = profile.y.len();
+        let consistent = profile.stress_increment.len() == n
+            && profile.velocity.len() == n
+            && profile.velocity_half.len() == n
+            && profile.pore_pressure.len() == n
+            && (n == 0 || n == self.rows);
+        if !consistent {
+            return Err(DecodeError::Invalid(
+                "free-field profile rows do not match the column".into(),
+            ));
+        }
+        self.profile = profile;
         Ok(())
     }
 
@@ -321,11 +333,16 @@ impl BoundaryCondition for FreeFieldSide {
         e.put(&self.impedance);
     }
 
-    fn restore_state(&mut self, d: &mut Decoder<'_>) -> Result<(), DecodeError> {
-        self.wall.restore_state(d)?;
+    fn restore_state(
+        &mut self,
+        d: &mut Decoder<'_>,
+        n_particles: usize,
+    ) -> Result<(), DecodeError> {
+        self.wall.restore_state(d, n_particles)?;
         let n = self.wall.particles().len();
         self.active = d.get()?;
         self.edge = d.column("free-field edge particles", n)?;
+        super::check_indices("free-field edge particles", &self.edge, n_particles)?;
         self.static_stress = d.column("free-field static stress", n)?;
         self.impedance = d.column("free-field impedances", n)?;
         Ok(())

@@ -83,6 +83,20 @@ pub trait BoundaryCondition: Send + Sync + std::fmt::Debug {
     fn save_state(&self, e: &mut Encoder);
 
     /// Restores what [`BoundaryCondition::save_state`] wrote, into a condition built from the
-    /// same case.
-    fn restore_state(&mut self, d: &mut Decoder<'_>) -> Result<(), DecodeError>;
+    /// same case with `n_particles` particles (every particle index read must be below it).
+    fn restore_state(&mut self, d: &mut Decoder<'_>, n_particles: usize)
+    -> Result<(), DecodeError>;
+}
+
+/// Fails unless every index of `indices` is below `n` (a checkpoint must not point past the
+/// particle arrays).
+pub(crate) fn check_indices(
+    what: &str,
+    indices: &[Option<u32>],
+    n: usize,
+) -> Result<(), DecodeError> {
+    match indices.iter().flatten().find(|&&i| i as usize >= n) {
+        Some(i) => Err(DecodeError::Invalid(format!("{what}: particle {i} of {n}"))),
+        None => Ok(()),
+    }
 }

@@ -334,7 +334,11 @@ impl BoundaryCondition for Wall {
         e.put(&self.mirror);
     }
 
-    fn restore_state(&mut self, d: &mut Decoder<'_>) -> Result<(), DecodeError> {
+    fn restore_state(
+        &mut self,
+        d: &mut Decoder<'_>,
+        n_particles: usize,
+    ) -> Result<(), DecodeError> {
         let moving: bool = d.get()?;
         if moving && self.prescribed.is_none() {
             return Err(DecodeError::Invalid(
@@ -347,7 +351,7 @@ impl BoundaryCondition for Wall {
             None
         };
         self.mirror = d.column("wall mirrors", self.range.len())?;
-        Ok(())
+        super::check_indices("wall mirrors", &self.mirror, n_particles)
     }
 
     fn advance(&mut self, particles: &mut Particles, stage_time_mid: f64, dt: f64) {

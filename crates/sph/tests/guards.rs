@@ -1,0 +1,109 @@
+//! Run guards (issue 8): an unstable run stops within a few steps with a diagnostic that names
+//! the quantity, the step and the particles; each guard trips on its own fault.
+
+mod common;
+
+use common::{FIXED, FREE_SLIP, column};
+use geosph_core::{Sym3, Vec2};
+use geosph_sph::guard::Quantity;
+use geosph_sph::observer::NoObserver;
+use geosph_sph::restart::RunProgress;
+use geosph_sph::stabilisation::StabilisationParams;
+use geosph_sph::stage::{Stage, StageKind};
+use geosph_sph::{Simulation, SimulationError};
+
+fn shaking(duration: f64) -> Vec<Stage> {
+    vec![Stage {
+        name: "shaking".into(),
+        kind: StageKind::Dynamic { damping: 0.0 },
+        duration,
+        stabilisation: StabilisationParams::default(),
+    }]
+}
+
+/// A 2 m × 5 m elastic column under gravity at 0.25 m (160 particles).
+fn block() -> geosph_sph::ModelSpec {
+    column(8, 20, 0.25, FREE_SLIP, FIXED, 9.81, None)
+}
+
+#[test]
+fn time_step_far_above_the_cfl_limit_stops_within_a_few_steps() {
+    let mut spec = block();
+    let stable = {
+        let mut sim = Simulation::build(spec.clone()).unwrap();
+        sim.evaluate(0.0, 0.0, &StabilisationParams::default())
+            .unwrap()
+    };
+    // CFL number 0.1 gives `stable`; 50 times that is a Courant number of 5, far beyond the
+    // Leap-Frog limit (about 1): the shortest modes grow by orders of magnitude per step.
+    spec.settings.fixed_time_step = Some(50.0 * stable);
+    let mut sim = Simulation::build(spec).unwrap();
+    let err = sim.run(&shaking(10.0), &mut NoObserver).unwrap_err();
+    let SimulationError::Guard(v) = &err else {
+        panic!("expected a guard, got: {err}");
+    };
+    println!("{err}");
+    assert!(
+        sim.step <= 30,
+        "the guard took {} steps to trip: {err}",
+        sim.step
+    );
+    assert!(matches!(
+        v.quantity,
+        Quantity::Speed | Quantity::NonFinite(_) | Quantity::OutOfBounds
+    ));
+    assert!(!v.worst.is_empty() && v.worst.len() <= 5);
+    let text = err.to_string();
+    for needle in ["run stopped by a guard", "step", "particle", "(soil)"] {
+        assert!(text.contains(needle), "`{needle}` missing from: {text}");
+    }
+}
+
+/// Builds the block, takes one stable step, applies `fault` and checks the guards.
+fn tripped(fault: impl FnOnce(&mut Simulation)) -> (geosph_sph::guard::Violation, u32) {
+    let mut sim = Simulation::build(block()).unwrap();
+    let stages = shaking(1.0);
+    let mut progress = RunProgress::default();
+    assert!(
+        !sim.run_step(&stages, &mut progress, &mut NoObserver)
+            .unwrap()
+    );
+    sim.check_guards(1e-4).expect("a healthy state passes");
+    fault(&mut sim);
+    let id = sim.particles.id[17];
+    let v = sim.check_guards(1e-4).unwrap_err();
+    (v, id)
+}
+
+#[test]
+fn each_guard_trips_on_its_fault_and_names_the_particle() {
+    let (v, id) = tripped(|s| s.particles.velocity_half[17] = Vec2::new(0.0, 250.0));
+    assert_eq!(v.quantity, Quantity::Speed);
+    assert_eq!((v.count, v.worst[0].id), (1, id));
+    assert!((v.worst[0].value - 250.0).abs() < 1e-9);
+
+    let (v, id) = tripped(|s| s.particles.position[17] = Vec2::new(1.0, -40.0));
+    assert_eq!(v.quantity, Quantity::OutOfBounds);
+    assert_eq!(v.worst[0].id, id);
+    // The block spans y from 0.125 to 4.875 m (real particles) and the wall below it; the
+    // bounds reach one model height below the lowest particle.
+    assert!(v.worst[0].value > 30.0, "{}", v.worst[0].value);
+
+    let (v, id) = tripped(|s| s.particles.stress[17] = Sym3::new(f64::NAN, 0.0, 0.0, 0.0));
+    assert_eq!(v.quantity, Quantity::NonFinite("stress"));
+    assert_eq!(v.worst[0].id, id);
+
+    let (v, id) = tripped(|s| s.particles.pore_pressure[17] = f64::INFINITY);
+    assert_eq!(v.quantity, Quantity::NonFinite("pore pressure"));
+    assert_eq!(v.worst[0].id, id);
+
+    // A collapsed time step: a millionth of the first one.
+    let mut sim = Simulation::build(block()).unwrap();
+    let stages = shaking(1.0);
+    let mut progress = RunProgress::default();
+    sim.run_step(&stages, &mut progress, &mut NoObserver)
+        .unwrap();
+    let v = sim.check_guards(1e-12).unwrap_err();
+    assert_eq!(v.quantity, Quantity::TimeStep);
+    assert!(v.to_string().contains("collapsing time step"), "{v}");
+}
