@@ -6,6 +6,10 @@
 //! state it accepts must run or fail with an error.
 //!
 //! Generated inputs: 600 damaged states (`ProptestConfig::cases`), each restored and stepped.
+//! Failures are recorded in `proptest-regressions/fuzz_checkpoint.txt`; the far-away particle
+//! it found has its regression test in `geosph_sph::neighbours`.
+
+mod fuzz_support;
 
 use geosph_core::persist::Decoder;
 use geosph_io::plan::from_text;
@@ -97,7 +101,7 @@ fn damage() -> impl Strategy<Value = Vec<Damage>> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 600, ..ProptestConfig::default() })]
+    #![proptest_config(fuzz_support::config(600, "proptest-regressions/fuzz_checkpoint.txt"))]
 
     #[test]
     fn a_damaged_state_is_refused_or_runs_but_never_panics(damages in damage()) {
