@@ -583,6 +583,41 @@ fn failure_message(e: SimulationError, dir: &Path, pvd: &Path) -> anyhow::Error 
     let last = last_snapshot(pvd);
     let checkpoint = checkpoint::candidates(dir).into_iter().next();
     let mut text = e.to_string();
+    if let SimulationError::Material {
+        time,
+        particle,
+        point,
+        ..
+    } = &e
+    {
+        // The exact input of the failed update (Rust's shortest round-trip formatting of
+        // every number), so that it can be replayed at a single material point.
+        let path = dir.join("failed_update.txt");
+        let body = format!(
+            "# The stress update that stopped the run (compression positive, tensor shear strains)\n\
+             time = {time:?}\nparticle = {particle}\nmaterial = {:?}\n\
+             stress = [{:?}, {:?}, {:?}, {:?}]  # xx, yy, zz, xy, Pa\n\
+             strain_increment = [{:?}, {:?}, {:?}, {:?}]  # xx, yy, zz, xy\n\
+             state = \"{:?}\"\n",
+            point.material,
+            point.stress.xx,
+            point.stress.yy,
+            point.stress.zz,
+            point.stress.xy,
+            point.strain_increment.xx,
+            point.strain_increment.yy,
+            point.strain_increment.zz,
+            point.strain_increment.xy,
+            point.state
+        );
+        match std::fs::write(&path, body) {
+            Ok(()) => text.push_str(&format!(
+                "\nthe exact failing point (stress, state, strain increment) is in {}",
+                path.display()
+            )),
+            Err(w) => text.push_str(&format!("\n(could not write {}: {w})", path.display())),
+        }
+    }
     match last {
         Some((t, file)) => text.push_str(&format!(
             "\nlast snapshot written: {} (t = {t:.4} s)",

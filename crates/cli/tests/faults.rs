@@ -154,3 +154,37 @@ fn oversized_case_is_refused_by_check_and_run_unless_forced() {
         );
     }
 }
+
+#[test]
+fn failed_stress_update_is_reported_with_the_exact_point() {
+    let tmp = tempfile::tempdir().unwrap();
+    let base = std::fs::read_to_string(data("restart_liquefaction.toml")).unwrap();
+    // One substep per call: the first plastic SANISAND-Sf update of the shaking fails.
+    let text = base.replace("p_th = 25e3\n", "p_th = 25e3\nmax_substeps = 1\n");
+    assert_ne!(text, base);
+    let case = tmp.path().join("fails.toml");
+    std::fs::write(&case, text).unwrap();
+    let out = tmp.path().join("out");
+    let o = geosph(&[
+        "run",
+        case.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "-q",
+    ]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("stress update failed") && err.contains("failed_update.txt"),
+        "{err}"
+    );
+    let point = std::fs::read_to_string(out.join("failed_update.txt")).unwrap();
+    for needle in [
+        "material = \"sand\"",
+        "stress = [",
+        "strain_increment = [",
+        "Sanisand(",
+    ] {
+        assert!(point.contains(needle), "`{needle}` missing: {point}");
+    }
+}

@@ -48,13 +48,14 @@ impl ConstitutiveModel for LinearElastic {
     fn update(&self, stress: &mut Sym3, _state: &mut (), de: &Sym3) -> Result<(), MaterialError> {
         let g = self.shear_modulus();
         let lambda = self.bulk_modulus() - 2.0 / 3.0 * g;
-        *stress += Sym3::iso(lambda * de.trace()) + *de * (2.0 * g);
-        if !stress.is_finite() {
+        let next = *stress + Sym3::iso(lambda * de.trace()) + *de * (2.0 * g);
+        if !next.is_finite() {
             return Err(MaterialError::NonFinite {
                 model: "linear-elastic",
                 what: "stress",
             });
         }
+        *stress = next;
         Ok(())
     }
 

@@ -88,7 +88,8 @@ pub trait ConstitutiveModel: Send + Sync {
     /// The state of a material point that starts at `stress`.
     fn initial_state(&self, stress: &Sym3) -> Self::State;
 
-    /// Advances `stress` and `state` by the strain increment `dstrain`.
+    /// Advances `stress` and `state` by the strain increment `dstrain`. On an error both are
+    /// left as they were, so that the failing point can be reported and replayed exactly.
     fn update(
         &self,
         stress: &mut Sym3,

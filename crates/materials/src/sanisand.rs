@@ -603,6 +603,37 @@ impl ConstitutiveModel for Sanisand {
         state: &mut SanisandState,
         de: &Sym3,
     ) -> Result<(), MaterialError> {
+        // The only variable written before the end is α_in (at a load reversal): put it back
+        // on an error, so that a failed update leaves the point as it was.
+        let alpha_in = state.alpha_in;
+        let result = self.integrate(stress, state, de);
+        if result.is_err() {
+            state.alpha_in = alpha_in;
+        }
+        result
+    }
+
+    fn elastic_moduli(&self, stress: &Sym3, state: &SanisandState) -> ElasticModuli {
+        let p = stress.mean();
+        ElasticModuli {
+            bulk: self.bulk_modulus(p, state.e),
+            shear: self.shear_modulus(p, state.e),
+        }
+    }
+
+    fn void_ratio(&self, state: &SanisandState) -> Option<f64> {
+        Some(state.e)
+    }
+}
+
+impl Sanisand {
+    /// The stress update of [`ConstitutiveModel::update`]; it may leave α_in changed on an error.
+    fn integrate(
+        &self,
+        stress: &mut Sym3,
+        state: &mut SanisandState,
+        de: &Sym3,
+    ) -> Result<(), MaterialError> {
         let model = self.name();
         if !de.is_finite() || !stress.is_finite() {
             return Err(MaterialError::NonFinite {
@@ -737,17 +768,5 @@ impl ConstitutiveModel for Sanisand {
         state.e = x.e;
         state.l = x.l;
         Ok(())
-    }
-
-    fn elastic_moduli(&self, stress: &Sym3, state: &SanisandState) -> ElasticModuli {
-        let p = stress.mean();
-        ElasticModuli {
-            bulk: self.bulk_modulus(p, state.e),
-            shear: self.shear_modulus(p, state.e),
-        }
-    }
-
-    fn void_ratio(&self, state: &SanisandState) -> Option<f64> {
-        Some(state.e)
     }
 }

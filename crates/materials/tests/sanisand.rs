@@ -333,3 +333,23 @@ mod robustness {
         }
     }
 }
+
+/// A failed update leaves stress and state as they were (the contract of
+/// `ConstitutiveModel::update`), so that the solver can report the exact failing point: here the
+/// substep limit is hit after a load reversal has already moved α_in.
+#[test]
+fn a_failed_update_leaves_the_point_unchanged() {
+    let mut model = toyoura(0.81);
+    model.params.numerics.max_substeps = 2;
+    let stress = Sym3::new(100e3, 60e3, 60e3, 15e3);
+    let mut state = model.initial_state(&stress);
+    state.alpha_in = Sym3::new(0.05, -0.03, -0.02, 0.01);
+    let (s0, st0) = (stress, state);
+    let mut s = stress;
+    // Unloading in shear against α_in (a reversal), large enough to need many substeps.
+    let de = Sym3::new(0.0, 0.0, 0.0, -2e-2);
+    let err = model.update(&mut s, &mut state, &de).unwrap_err();
+    assert!(err.to_string().contains("substeps"), "{err}");
+    assert_eq!(s, s0);
+    assert_eq!(state, st0);
+}

@@ -438,6 +438,13 @@ impl Simulation {
                 deviatoric_stress: start.von_mises(),
                 strain_increment: de.norm(),
                 source,
+                point: Box::new(crate::simulation::FailedPoint {
+                    material: self.materials[p.material[i] as usize].name.clone(),
+                    stress: sign::to_model(start),
+                    // A failed update leaves the state as it was (ConstitutiveModel::update).
+                    state: p.model_state[i].clone(),
+                    strain_increment: sign::to_model(de),
+                }),
             });
         }
         // 9. Drift.

@@ -147,6 +147,8 @@ pub enum SimulationError {
         strain_increment: f64,
         /// Cause.
         source: MaterialError,
+        /// The exact failing point, for replaying it at a single material point.
+        point: Box<FailedPoint>,
     },
     /// A non-finite value appeared.
     #[error("non-finite {what} at t = {time:.6} s, particle {particle} at ({x:.3}, {y:.3}) m")]
@@ -168,6 +170,20 @@ pub enum SimulationError {
     /// A run guard tripped ([`crate::guard`]).
     #[error("{0}")]
     Guard(Box<Violation>),
+}
+
+/// The exact input of a stress update that failed, in the models' compression-positive
+/// convention, so that it can be replayed at a single material point (`geosph element`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FailedPoint {
+    /// Material name.
+    pub material: String,
+    /// Effective stress at the start of the increment (compression positive), Pa.
+    pub stress: Sym3,
+    /// Internal variables at the start of the increment.
+    pub state: geosph_materials::AnyState,
+    /// Strain increment (compression positive, tensor shear components).
+    pub strain_increment: Sym3,
 }
 
 /// Wall-clock time spent in each phase of the step, accumulated over the run, s.
