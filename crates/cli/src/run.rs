@@ -8,7 +8,7 @@
 use crate::{Failure, progress};
 use anyhow::Context;
 use geosph_io::Plan;
-use geosph_io::checkpoint::{self, CheckpointError, Header, Loaded};
+use geosph_io::checkpoint::{self, CheckpointError, Header};
 use geosph_io::output::{ProbeWriter, SnapshotWriter, dynamic_flags};
 use geosph_io::summary::{CheckpointSummary, Summary, stage_summary};
 use geosph_sph::observer::Observers;
@@ -16,7 +16,7 @@ use geosph_sph::restart::RunProgress;
 use geosph_sph::stage::StageKind;
 use geosph_sph::{Simulation, SimulationError};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
 
 /// Exit code of a run stopped by Ctrl-C or SIGTERM (128 + SIGINT).
@@ -97,12 +97,20 @@ fn manifest_path(dir: &Path) -> PathBuf {
 }
 
 static INTERRUPTS: AtomicUsize = AtomicUsize::new(0);
+/// True while the time loop runs (only then can a signal be answered with a checkpoint).
+static IN_LOOP: AtomicBool = AtomicBool::new(false);
 
 /// Installs the Ctrl-C / SIGTERM handler: the first signal asks the loop to checkpoint and
 /// stop, a second one stops at once.
 fn install_signal_handler() {
     let _ = ctrlc::set_handler(|| {
         let n = INTERRUPTS.fetch_add(1, Ordering::SeqCst) + 1;
+        if !IN_LOOP.load(Ordering::SeqCst) {
+            eprintln!(
+                "\ninterrupt: stopping (the time loop is not running: nothing to checkpoint)"
+            );
+            std::process::exit(EXIT_INTERRUPTED as i32);
+        }
         if n >= 2 {
             eprintln!("\nsecond interrupt: stopping now without a checkpoint");
             std::process::exit(EXIT_INTERRUPTED as i32);
@@ -136,7 +144,108 @@ pub fn run(
     for old in checkpoint::candidates(&dir) {
         let _ = std::fs::remove_file(old);
     }
-    execute(plan, sim, dir, None, opts)
+    checkpoint::remove_temporaries(&dir);
+    let outputs = Outputs::new(&plan, &dir, false)?;
+    execute(plan, sim, dir, outputs, None, opts)
+}
+
+/// The output writers of a run, in the order their state goes into a checkpoint: those whose
+/// restore can fail on a file (probes, results) first, the snapshot index (whose restore
+/// rewrites the `.pvd` and removes later snapshots) last.
+struct Outputs {
+    probes: ProbeWriter,
+    engineering: geosph_io::engineering::EngineeringTracker,
+    field_plots: geosph_io::field_plot::FieldPlotter,
+    snapshots: SnapshotWriter,
+}
+
+impl Outputs {
+    /// The writers of `plan` into `dir`; `resuming` reopens the probe files instead of
+    /// creating them.
+    fn new(plan: &Plan, dir: &Path, resuming: bool) -> Result<Self, Failure> {
+        let fields = plan
+            .output
+            .fields
+            .clone()
+            .unwrap_or_else(|| geosph_io::case::Field::ALL.to_vec());
+        let geostatic: Vec<bool> = plan
+            .stages
+            .iter()
+            .map(|s| matches!(s.kind, StageKind::Geostatic { .. }))
+            .collect();
+        let snapshots = SnapshotWriter::new(
+            dir,
+            &plan.name,
+            plan.output.interval,
+            fields,
+            plan.output.boundary_particles,
+            plan.output.geostatic_snapshots,
+            geostatic,
+        )
+        .with_context(|| format!("cannot write into {}", dir.display()))
+        .map_err(Failure::Run)?;
+        let dynamic = dynamic_flags(&plan.stages);
+        let probes = if resuming {
+            ProbeWriter::resume(
+                dir,
+                &plan.probes,
+                plan.output.probe_interval,
+                dynamic.clone(),
+            )
+        } else {
+            ProbeWriter::new(
+                dir,
+                &plan.probes,
+                plan.output.probe_interval,
+                dynamic.clone(),
+            )
+        }
+        .map_err(|e| Failure::Run(anyhow::anyhow!("{e}")))?;
+        let field_plots = geosph_io::field_plot::FieldPlotter::new(
+            dir,
+            &plan.name,
+            plan.output.plot_times.clone(),
+            dynamic.clone(),
+        );
+        let engineering = geosph_io::engineering::EngineeringTracker::new(
+            dir,
+            &plan.probes,
+            plan.output.probe_interval,
+            dynamic,
+        );
+        Ok(Outputs {
+            probes,
+            engineering,
+            field_plots,
+            snapshots,
+        })
+    }
+
+    /// All of them as one observer, in checkpoint order.
+    fn observers(&mut self) -> Observers<'_> {
+        Observers(vec![
+            &mut self.probes,
+            &mut self.engineering,
+            &mut self.field_plots,
+            &mut self.snapshots,
+        ])
+    }
+}
+
+/// A failure to set up a resumed run, as a checkpoint error (the next checkpoint is tried).
+fn output_error(f: Failure) -> CheckpointError {
+    CheckpointError::Output(match f {
+        Failure::Input(m) => m,
+        Failure::Run(e) => format!("{e:#}"),
+        Failure::Interrupted => "interrupted".into(),
+    })
+}
+
+/// Where a resumed run starts.
+struct Resumed {
+    path: PathBuf,
+    header: Header,
+    progress: RunProgress,
 }
 
 /// `geosph resume OUTDIR`: continues the run of `dir` from its newest usable checkpoint.
@@ -171,19 +280,49 @@ pub fn resume(dir: PathBuf, case_override: Option<&Path>, opts: RunOptions) -> R
             crate::load_plan(m.case.as_deref(), true)?
         }
     };
+    if let Ok(text) = std::fs::read_to_string(dir.join("summary.json")) {
+        if text.contains("\"status\": \"completed\"") {
+            return Err(Failure::Input(format!(
+                "the run in {} has completed: there is nothing to resume (`geosph run` starts it again)",
+                dir.display()
+            )));
+        }
+    }
+    checkpoint::remove_temporaries(&dir);
     let fingerprint = checkpoint::fingerprint(&plan);
     let mut refused = Vec::new();
     for path in checkpoint::candidates(&dir) {
-        let loaded = match checkpoint::read(&path).and_then(|c| checkpoint::check(c, fingerprint)) {
-            Ok(l) => l,
+        let attempt = checkpoint::read(&path)
+            .and_then(|c| checkpoint::check(c, fingerprint))
+            .and_then(|loaded| {
+                let mut sim = crate::build(&plan).map_err(output_error)?;
+                let mut outputs = Outputs::new(&plan, &dir, true).map_err(output_error)?;
+                let progress = checkpoint::restore(
+                    &loaded,
+                    &mut sim,
+                    plan.stages.len(),
+                    &mut outputs.observers(),
+                )?;
+                Ok((sim, outputs, loaded, progress))
+            });
+        match attempt {
+            Ok((sim, outputs, loaded, progress)) => {
+                let resumed = Resumed {
+                    path: loaded.path,
+                    header: loaded.header,
+                    progress,
+                };
+                return execute(plan, sim, dir, outputs, Some(resumed), opts);
+            }
             Err(e) => {
                 eprintln!("warning: {e}; trying the previous checkpoint");
+                // A damaged file is set aside: never tried again, never counted as a copy.
+                if matches!(e, CheckpointError::Damaged { .. }) {
+                    checkpoint::set_aside(&path);
+                }
                 refused.push(e);
-                continue;
             }
-        };
-        let sim = crate::build(&plan)?;
-        return execute(plan, sim, dir, Some(loaded), opts);
+        }
     }
     let detail = refused
         .iter()
@@ -266,77 +405,20 @@ fn execute(
     plan: Plan,
     mut sim: Simulation,
     dir: PathBuf,
-    resume_from: Option<Loaded>,
+    mut outputs: Outputs,
+    resumed: Option<Resumed>,
     opts: RunOptions,
 ) -> Result<(), Failure> {
     let quiet = opts.quiet;
-    let fields = plan
-        .output
-        .fields
-        .clone()
-        .unwrap_or_else(|| geosph_io::case::Field::ALL.to_vec());
-    let geostatic: Vec<bool> = plan
-        .stages
-        .iter()
-        .map(|s| matches!(s.kind, StageKind::Geostatic { .. }))
-        .collect();
-    let mut snapshots = SnapshotWriter::new(
-        &dir,
-        &plan.name,
-        plan.output.interval,
-        fields,
-        plan.output.boundary_particles,
-        plan.output.geostatic_snapshots,
-        geostatic,
-    )
-    .with_context(|| format!("cannot write into {}", dir.display()))
-    .map_err(Failure::Run)?;
-    let mut probes = if resume_from.is_some() {
-        ProbeWriter::resume(
-            &dir,
-            &plan.probes,
-            plan.output.probe_interval,
-            dynamic_flags(&plan.stages),
-        )
-        .with_context(|| format!("cannot reopen the probe files in {}", dir.display()))
-    } else {
-        ProbeWriter::new(
-            &dir,
-            &plan.probes,
-            plan.output.probe_interval,
-            dynamic_flags(&plan.stages),
-        )
-        .with_context(|| format!("cannot write probe files into {}", dir.display()))
-    }
-    .map_err(Failure::Run)?;
-    let mut field_plots = geosph_io::field_plot::FieldPlotter::new(
-        &dir,
-        &plan.name,
-        plan.output.plot_times.clone(),
-        dynamic_flags(&plan.stages),
-    );
-    let mut engineering = geosph_io::engineering::EngineeringTracker::new(
-        &dir,
-        &plan.probes,
-        plan.output.probe_interval,
-        dynamic_flags(&plan.stages),
-    );
     let mut progress_bar = progress::Progress::new(&plan.stages, quiet);
     let fingerprint = checkpoint::fingerprint(&plan);
     let mut checkpoints = CheckpointSummary::default();
     let mut run_progress = RunProgress::default();
     let mut wall_before = 0.0;
-    if let Some(loaded) = &resume_from {
-        let mut all = Observers(vec![
-            &mut snapshots,
-            &mut probes,
-            &mut engineering,
-            &mut field_plots,
-        ]);
-        run_progress =
-            checkpoint::restore(loaded, &mut sim, &mut all).map_err(|e| Failure::Run(e.into()))?;
-        wall_before = loaded.header.wall_time;
-        checkpoints.resumed_from = Some(relative(&dir, &loaded.path));
+    if let Some(r) = &resumed {
+        run_progress = r.progress.clone();
+        wall_before = r.header.wall_time;
+        checkpoints.resumed_from = Some(relative(&dir, &r.path));
     }
     let n_total = sim.particles.len();
     if !quiet {
@@ -350,7 +432,7 @@ fn execute(
             opts.threads
         );
         eprintln!("output: {}", dir.display());
-        if let Some(loaded) = &resume_from {
+        if let Some(loaded) = &resumed {
             eprintln!(
                 "resumed from {} (t = {:.4} s, step {}, stage `{}`)",
                 loaded.path.display(),
@@ -375,8 +457,9 @@ fn execute(
         }
         eprintln!("checkpoints: {}", opts.checkpoint_every.describe());
     }
-    let pvd_path = snapshots.pvd_path().to_path_buf();
+    let pvd_path = outputs.snapshots.pvd_path().to_path_buf();
     install_signal_handler();
+    IN_LOOP.store(true, Ordering::SeqCst);
     let mut schedule = Schedule::new(opts.checkpoint_every, sim.time);
     let start = Instant::now();
     let write_checkpoint = |sim: &Simulation,
@@ -395,12 +478,7 @@ fn execute(
         checkpoint::write(&dir, &header, sim, run_progress, all)
     };
     let outcome = loop {
-        let mut all = Observers(vec![
-            &mut snapshots,
-            &mut probes,
-            &mut engineering,
-            &mut field_plots,
-        ]);
+        let mut all = outputs.observers();
         if INTERRUPTS.load(Ordering::SeqCst) > 0 {
             let wall = wall_before + start.elapsed().as_secs_f64();
             match write_checkpoint(&sim, &run_progress, &mut all, wall) {
@@ -451,6 +529,7 @@ fn execute(
             }
         }
     };
+    IN_LOOP.store(false, Ordering::SeqCst);
     let wall = start.elapsed().as_secs_f64();
     progress_bar.finish();
     if !quiet {
@@ -472,7 +551,7 @@ fn execute(
             .collect();
         eprintln!("time per phase: {}", list.join(", "));
     }
-    let flush = probes.flush().and(engineering.flush());
+    let flush = outputs.probes.flush().and(outputs.engineering.flush());
     let counts = sim.particles_per_material();
     let (status, error) = match &outcome {
         Outcome::Completed => ("completed", None),
@@ -499,9 +578,9 @@ fn execute(
         threads: opts.threads,
         particle_steps_per_second: n_total as f64 * sim.step as f64
             / (wall_before + wall).max(1e-9),
-        snapshots: snapshots.count(),
+        snapshots: outputs.snapshots.count(),
         probes: plan.probes.iter().map(|p| p.name.clone()).collect(),
-        engineering: engineering.summary.clone(),
+        engineering: outputs.engineering.summary.clone(),
         checkpoints: checkpoints.clone(),
     };
     let summary_path = dir.join("summary.json");
@@ -570,8 +649,8 @@ fn execute(
             sim.step,
             wall_before + wall,
             summary.particle_steps_per_second,
-            snapshots.count(),
-            snapshots.pvd_path().display(),
+            outputs.snapshots.count(),
+            outputs.snapshots.pvd_path().display(),
             summary_path.display()
         );
     }
@@ -627,7 +706,7 @@ fn failure_message(e: SimulationError, dir: &Path, pvd: &Path) -> anyhow::Error 
     }
     if let Some(c) = checkpoint {
         text.push_str(&format!(
-            "\nlast checkpoint: {} (resume from it with `geosph resume {}` after fixing the cause)",
+            "\nlast checkpoint: {} (`geosph resume {}` continues from it only with the case unchanged apart from [guards]; a case changed to fix the cause must be run again)",
             c.display(),
             dir.display()
         ));

@@ -99,13 +99,24 @@ fn checkpoints(dir: &Path) -> Vec<PathBuf> {
     v
 }
 
-/// Starts a run with checkpoints every `every`, waits for its first checkpoint, lets it run on
-/// for `extra` (so that it dies at an arbitrary step after the checkpoint) and stops it with
-/// `signal` (`None`: SIGKILL). Returns the exit status and the stderr text.
+/// Simulated time of the newest complete checkpoint in `dir`, if any.
+fn newest_checkpoint_time(dir: &Path) -> Option<f64> {
+    checkpoints(dir)
+        .iter()
+        .filter_map(|p| geosph_io::checkpoint::read(p).ok())
+        .map(|c| c.header.time)
+        .fold(None, |m, t| Some(m.map_or(t, |m: f64| m.max(t))))
+}
+
+/// Starts a run with checkpoints every `every`, waits for a checkpoint at simulated time
+/// `after` or later (so the stage it dies in is chosen), lets it run on for `extra` (so that
+/// it dies at an arbitrary step after that checkpoint) and stops it with `signal` (`None`:
+/// SIGKILL). Returns the exit status and the stderr text.
 fn interrupted_run(
     case: &Path,
     dir: &Path,
     every: &str,
+    after: f64,
     extra: Duration,
     signal: Option<&str>,
 ) -> (std::process::ExitStatus, String) {
@@ -120,10 +131,10 @@ fn interrupted_run(
         "1",
     ]);
     let start = Instant::now();
-    while checkpoints(dir).is_empty() {
+    while newest_checkpoint_time(dir).is_none_or(|t| t < after) {
         assert!(
             child.try_wait().unwrap().is_none(),
-            "the run ended before its first checkpoint"
+            "the run ended before its checkpoint at t >= {after} s"
         );
         assert!(start.elapsed() < Duration::from_secs(300), "no checkpoint");
         std::thread::sleep(Duration::from_millis(5));
@@ -182,23 +193,32 @@ fn elastic_run_killed_and_resumed_is_bitwise_identical() {
     let full = tmp.path().join("full");
     reference(&case, &full);
 
-    // SIGKILL some 0.3 s of wall time after the first checkpoint (t = 0.5 s): an arbitrary
-    // step of the geostatic stage or of shaking.
+    // SIGKILL some 0.15 s of wall time after the checkpoint at t = 1.5 s, 0.5 s into the
+    // shaking (compliant base and free-field sides active, probe and results files open).
     let killed = tmp.path().join("killed");
-    let (status, _) = interrupted_run(&case, &killed, "0.5s", Duration::from_millis(300), None);
+    let (status, _) = interrupted_run(
+        &case,
+        &killed,
+        "0.5s",
+        1.5,
+        Duration::from_millis(150),
+        None,
+    );
     assert!(!status.success());
     let o = resume(&killed, "2");
     assert!(o.status.success(), "{}", text(&o));
     assert_same_outputs(&full, &killed);
 
-    // SIGTERM: the run writes a checkpoint of the very step it is at, its outputs and the
-    // summary (status `interrupted`), exits with 130; resuming completes it identically.
+    // SIGTERM during the geostatic stage: the run writes a checkpoint of the very step it is
+    // at, its outputs and the summary (status `interrupted`), exits with 130; resuming
+    // completes it identically.
     let term = tmp.path().join("term");
     let (status, err) = interrupted_run(
         &case,
         &term,
-        "0.5s",
-        Duration::from_millis(200),
+        "0.25s",
+        0.25,
+        Duration::from_millis(100),
         Some("-TERM"),
     );
     assert_eq!(status.code(), Some(130), "{err}");
@@ -216,6 +236,8 @@ fn elastic_run_killed_and_resumed_is_bitwise_identical() {
     for damage in ["flip", "truncate"] {
         let copy = tmp.path().join(format!("damaged_{damage}"));
         copy_dir(&full, &copy);
+        // As after a crash: the run never wrote its final summary.
+        std::fs::remove_file(copy.join("summary.json")).unwrap();
         let all = checkpoints(&copy);
         assert_eq!(all.len(), 2, "two checkpoints are kept: {all:?}");
         let newest = all.last().unwrap();
@@ -235,6 +257,17 @@ fn elastic_run_killed_and_resumed_is_bitwise_identical() {
             "{err}"
         );
         assert_same_outputs(&full, &copy);
+        // The damaged file is set aside, and two usable checkpoints are kept again.
+        let refused = std::fs::read_dir(copy.join("checkpoints"))
+            .unwrap()
+            .flatten()
+            .any(|e| e.file_name().to_string_lossy().ends_with(".gsck.refused"));
+        assert!(refused);
+        let kept = checkpoints(&copy);
+        assert_eq!(kept.len(), 2, "{kept:?}");
+        for k in &kept {
+            geosph_io::checkpoint::read(k).unwrap();
+        }
     }
 }
 
@@ -251,8 +284,20 @@ fn saturated_sanisand_sf_run_killed_and_resumed_is_bitwise_identical() {
         s["engineering"]["first_ru_09_tenth"].as_f64().is_some(),
         "the sand does not liquefy: {s}"
     );
+    let onset = s["engineering"]["first_ru_09_tenth"].as_f64().unwrap();
+    assert!(onset < 0.5, "{onset}");
+    // Killed after the checkpoint at t = 2.5 s: 0.5 s into the shaking, the sand already
+    // liquefied (a tenth of it at r_u >= 0.9 since `onset`), so the SANISAND-Sf states
+    // restored are plastic, semifluidised ones.
     let killed = tmp.path().join("killed");
-    let (status, _) = interrupted_run(&case, &killed, "1s", Duration::from_millis(700), None);
+    let (status, _) = interrupted_run(
+        &case,
+        &killed,
+        "0.5s",
+        2.5,
+        Duration::from_millis(300),
+        None,
+    );
     assert!(!status.success());
     let o = resume(&killed, "2");
     assert!(o.status.success(), "{}", text(&o));
@@ -265,7 +310,7 @@ fn checkpoint_of_a_changed_case_is_refused() {
     let case = tmp.path().join("case.toml");
     std::fs::copy(data("restart_elastic.toml"), &case).unwrap();
     let out = tmp.path().join("out");
-    let (status, _) = interrupted_run(&case, &out, "0.2s", Duration::from_millis(0), None);
+    let (status, _) = interrupted_run(&case, &out, "0.2s", 0.2, Duration::from_millis(0), None);
     assert!(!status.success());
     // The slope is made stiffer: the checkpoint no longer describes this case.
     let text_before = std::fs::read_to_string(&case).unwrap();
@@ -279,6 +324,12 @@ fn checkpoint_of_a_changed_case_is_refused() {
         "{}",
         text(&o)
     );
+    // A completed run has nothing to resume.
+    let done = tmp.path().join("done");
+    reference(&data("restart_liquefaction.toml"), &done);
+    let o = resume(&done, "1");
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("has completed"), "{}", text(&o));
     // Not an output folder at all.
     let o = resume(tmp.path(), "1");
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));

@@ -284,7 +284,9 @@ impl<T: Persist> Persist for Vec<T> {
     }
     fn decode(d: &mut Decoder<'_>) -> Result<Self, DecodeError> {
         let n = d.len(T::MIN_BYTES)?;
-        let mut v = Vec::with_capacity(n);
+        // A value may take much more memory than bytes: reserve a bounded amount up front and
+        // let a long (genuine) vector grow.
+        let mut v = Vec::with_capacity(n.min(1 << 16));
         for _ in 0..n {
             v.push(T::decode(d)?);
         }

@@ -97,6 +97,9 @@ pub enum CheckpointError {
         /// What does not match.
         what: String,
     },
+    /// An output file of the run could not be flushed for the checkpoint, or continued from it.
+    #[error("{0}")]
+    Output(String),
     /// No usable checkpoint in the folder.
     #[error("no usable checkpoint in {dir}{detail}")]
     None {
@@ -107,13 +110,14 @@ pub enum CheckpointError {
     },
 }
 
-/// A fingerprint of everything in the case that decides the run: model, stages, probes and
-/// output schedule (not the output folder). FNV-1a over the full-precision `Debug` text, which
+/// A fingerprint of everything in the case that decides the run: name, model, stages, probes
+/// and output schedule (not the output folder, not the guards). FNV-1a over the full-precision `Debug` text, which
 /// prints every number exactly.
 pub fn fingerprint(plan: &Plan) -> u64 {
     let o = &plan.output;
     let text = format!(
-        "{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}",
+        "{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}",
+        plan.name,
         plan.model,
         plan.stages,
         plan.probes,
@@ -173,25 +177,32 @@ pub fn write(
     payload.put(progress);
     observer
         .save_state(&mut payload)
-        .map_err(|e| CheckpointError::Io {
-            path: outdir.to_path_buf(),
-            source: std::io::Error::other(e.to_string()),
-        })?;
+        .map_err(|e| CheckpointError::Output(e.to_string()))?;
     let bytes = file_bytes(header, &payload.into_bytes());
     let path = dir.join(file_name(header.step));
     let tmp = dir.join(format!(".{}.tmp", file_name(header.step)));
-    {
-        let mut f = std::fs::File::create(&tmp).map_err(io(&tmp))?;
-        f.write_all(&bytes).map_err(io(&tmp))?;
-        f.sync_all().map_err(io(&tmp))?;
+    let written = std::fs::File::create(&tmp)
+        .and_then(|mut f| {
+            f.write_all(&bytes)?;
+            f.sync_all()
+        })
+        .and_then(|_| std::fs::rename(&tmp, &path));
+    if let Err(source) = written {
+        // A full disk must not leave a half-written temporary file behind.
+        let _ = std::fs::remove_file(&tmp);
+        return Err(CheckpointError::Io { path, source });
     }
-    std::fs::rename(&tmp, &path).map_err(io(&path))?;
     // The rename is durable only once the folder is synced.
     if let Ok(d) = std::fs::File::open(&dir) {
         let _ = d.sync_all();
     }
-    // Only now may the oldest go.
-    let mut all = list(&dir);
+    // Only now may the oldest go: of the checkpoints up to this one, the newest KEPT stay
+    // (a newer file, from a run this one was not resumed from, is never counted as a
+    // usable copy).
+    let mut all: Vec<(u64, PathBuf)> = list(&dir)
+        .into_iter()
+        .filter(|(step, _)| *step <= header.step)
+        .collect();
     all.sort_by_key(|(step, _)| std::cmp::Reverse(*step));
     for (_, old) in all.iter().skip(KEPT) {
         let _ = std::fs::remove_file(old);
@@ -299,42 +310,32 @@ pub fn read(path: &Path) -> Result<Loaded, CheckpointError> {
     })
 }
 
+/// Sets aside a checkpoint that `resume` refused (renamed `*.refused`), so that it is neither
+/// tried again nor counted as one of the kept copies.
+pub fn set_aside(path: &Path) {
+    let mut to = path.as_os_str().to_owned();
+    to.push(".refused");
+    let _ = std::fs::rename(path, PathBuf::from(to));
+}
+
+/// Removes temporary files left by a checkpoint write that was killed.
+pub fn remove_temporaries(outdir: &Path) {
+    let Ok(entries) = std::fs::read_dir(folder(outdir)) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        if name.starts_with(".step_") && name.ends_with(".gsck.tmp") {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
+}
+
 /// The checkpoint files of `outdir`, newest first.
 pub fn candidates(outdir: &Path) -> Vec<PathBuf> {
     let mut all = list(&folder(outdir));
     all.sort_by_key(|(step, _)| std::cmp::Reverse(*step));
     all.into_iter().map(|(_, p)| p).collect()
-}
-
-/// The newest usable checkpoint of `outdir` for the case with `fingerprint`; damaged or
-/// foreign files are reported through `warn` and skipped for the previous one.
-pub fn latest(
-    outdir: &Path,
-    fingerprint: u64,
-    mut warn: impl FnMut(&CheckpointError),
-) -> Result<Loaded, CheckpointError> {
-    let dir = folder(outdir);
-    let mut all = list(&dir);
-    all.sort_by_key(|(step, _)| std::cmp::Reverse(*step));
-    let mut reasons = Vec::new();
-    for (_, path) in all {
-        let result = read(&path).and_then(|c| check(c, fingerprint));
-        match result {
-            Ok(c) => return Ok(c),
-            Err(e) => {
-                warn(&e);
-                reasons.push(e.to_string());
-            }
-        }
-    }
-    Err(CheckpointError::None {
-        dir,
-        detail: if reasons.is_empty() {
-            String::new()
-        } else {
-            format!(": {}", reasons.join("; "))
-        },
-    })
 }
 
 /// Refuses a checkpoint of another geosph version or another case.
@@ -358,11 +359,12 @@ pub fn check(c: Loaded, fingerprint: u64) -> Result<Loaded, CheckpointError> {
     Ok(c)
 }
 
-/// Restores `sim`, the stage loop and `observer` from a verified checkpoint, into a model and
-/// observers freshly built from the same case.
+/// Restores `sim`, the stage loop (of a run of `stages` stages) and `observer` from a verified
+/// checkpoint, into a model and observers freshly built from the same case.
 pub fn restore(
     loaded: &Loaded,
     sim: &mut Simulation,
+    stages: usize,
     observer: &mut dyn Observer,
 ) -> Result<RunProgress, CheckpointError> {
     let damaged = |what: String| CheckpointError::Damaged {
@@ -373,9 +375,12 @@ pub fn restore(
     sim.restore_state(&mut d)
         .map_err(|e| damaged(format!("model: {e}")))?;
     let progress: RunProgress = d.get().map_err(|e| damaged(format!("stage loop: {e}")))?;
+    progress
+        .validate(sim, stages)
+        .map_err(|e| damaged(e.to_string()))?;
     observer
         .restore_state(&mut d)
-        .map_err(|e| damaged(format!("output state: {e}")))?;
+        .map_err(|e| CheckpointError::Output(format!("cannot continue the output files: {e}")))?;
     d.finish().map_err(|e| damaged(e.to_string()))?;
     Ok(progress)
 }

@@ -187,8 +187,15 @@ impl Observer for EngineeringTracker {
         }
         self.next_time += self.interval;
         let p = &view.sim.particles;
-        let toe = self.toe_particle.map(|i| p.displacement[i].x);
-        let crest = self.crest_particle.map(|i| p.displacement[i].y);
+        // `get`: an index restored from a checkpoint is not trusted blindly.
+        let toe = self
+            .toe_particle
+            .and_then(|i| p.displacement[..p.n_real].get(i))
+            .map(|u| u.x);
+        let crest = self
+            .crest_particle
+            .and_then(|i| p.displacement[..p.n_real].get(i))
+            .map(|u| u.y);
         let (mut saturated, mut liquefied, mut ru_max) = (0usize, 0usize, f64::NEG_INFINITY);
         for i in 0..p.n_real {
             if p.hydraulic[i] != Hydraulic::Saturated {

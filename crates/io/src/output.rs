@@ -338,8 +338,11 @@ impl ProbeWriter {
         let mut states = Vec::new();
         for p in probes {
             let path = pdir.join(format!("{}.csv", p.name));
-            let mut writer = std::io::BufWriter::new(std::fs::File::create(&path)?);
-            writeln!(writer, "{PROBE_HEADER}")?;
+            let named = |e: std::io::Error| {
+                std::io::Error::new(e.kind(), format!("cannot write {}: {e}", path.display()))
+            };
+            let mut writer = std::io::BufWriter::new(std::fs::File::create(&path).map_err(named)?);
+            writeln!(writer, "{PROBE_HEADER}").map_err(named)?;
             states.push(ProbeState {
                 name: p.name.clone(),
                 position: p.position,
@@ -371,7 +374,15 @@ impl ProbeWriter {
         let mut states = Vec::new();
         for p in probes {
             let path = pdir.join(format!("{}.csv", p.name));
-            let file = std::fs::OpenOptions::new().append(true).open(&path)?;
+            let file = std::fs::OpenOptions::new()
+                .append(true)
+                .open(&path)
+                .map_err(|e| {
+                    std::io::Error::new(
+                        e.kind(),
+                        format!("cannot reopen {} to continue it: {e}", path.display()),
+                    )
+                })?;
             states.push(ProbeState {
                 name: p.name.clone(),
                 position: p.position,

@@ -5,6 +5,8 @@
 //! arrays, states of the wrong material, unknown tags) with an error, never panic, and a
 //! state it accepts must run or fail with an error.
 //!
+//! The state is the model's followed by the stage loop's ([`RunProgress`], validated).
+//!
 //! Generated inputs: 600 damaged states (`ProptestConfig::cases`), each restored and stepped.
 //! Failures are recorded in `proptest-regressions/fuzz_checkpoint.txt`; the far-away particle
 //! it found has its regression test in `geosph_sph::neighbours`.
@@ -49,6 +51,7 @@ fn saved() -> &'static (Vec<u8>, RunProgress) {
         assert_eq!(progress.stage, 1, "the state must be taken while shaking");
         let mut e = geosph_core::persist::Encoder::new();
         sim.save_state(&mut e);
+        e.put(&progress);
         (e.into_bytes(), progress)
     })
 }
@@ -60,8 +63,11 @@ fn the_undamaged_state_restores_and_runs() {
     let mut sim = Simulation::build(plan.model.clone()).unwrap();
     let mut d = Decoder::new(bytes);
     sim.restore_state(&mut d).unwrap();
+    let restored: RunProgress = d.get().unwrap();
     d.finish().unwrap();
-    let mut progress = progress.clone();
+    assert_eq!(&restored, progress);
+    restored.validate(&sim, plan.stages.len()).unwrap();
+    let mut progress = restored;
     for _ in 0..5 {
         sim.run_step(&plan.stages, &mut progress, &mut NoObserver)
             .unwrap();
@@ -115,7 +121,8 @@ proptest! {
             match d {
                 Damage::Flip(k, b) => bytes[k % n] ^= b,
                 Damage::Word(k, v) => {
-                    let k = (k % n) & !7;
+                    // Any offset: the encoding has one-byte tags, so fields are not aligned.
+                    let k = k % n;
                     let end = (k + 8).min(n);
                     bytes[k..end].copy_from_slice(&v.to_le_bytes()[..end - k]);
                 }
@@ -125,8 +132,12 @@ proptest! {
         let plan = plan();
         let mut sim = Simulation::build(plan.model.clone()).unwrap();
         let mut d = Decoder::new(&bytes);
-        if sim.restore_state(&mut d).is_ok() {
-            let mut progress = progress.clone();
+        let _ = progress;
+        let restored = sim
+            .restore_state(&mut d)
+            .and_then(|_| d.get::<RunProgress>())
+            .and_then(|p| p.validate(&sim, plan.stages.len()).map(|_| p));
+        if let Ok(mut progress) = restored {
             for _ in 0..3 {
                 match sim.run_step(&plan.stages, &mut progress, &mut NoObserver) {
                     Ok(false) => {}

@@ -36,6 +36,22 @@ pub struct RunProgress {
     pub reports: Vec<StageReport>,
 }
 
+impl RunProgress {
+    /// Fails unless this progress can belong to `sim` in a run of `stages` stages (a damaged
+    /// checkpoint must not send the stage loop past its stages or back in time).
+    pub fn validate(&self, sim: &Simulation, stages: usize) -> Result<(), DecodeError> {
+        let finite = self.start_time.is_finite() && self.ke_peak.is_finite();
+        let ordered = self.start_step <= sim.step && self.start_time <= sim.time;
+        if self.stage > stages || !finite || !ordered || self.reports.len() > stages {
+            return Err(DecodeError::Invalid(format!(
+                "stage loop (stage {} of {stages}, started at step {} and t = {} s) does not fit the model (step {}, t = {} s)",
+                self.stage, self.start_step, self.start_time, sim.step, sim.time
+            )));
+        }
+        Ok(())
+    }
+}
+
 impl Persist for RunProgress {
     fn encode(&self, e: &mut Encoder) {
         e.put(&self.stage);
@@ -239,6 +255,18 @@ impl Simulation {
         self.dt_prev = d.get()?;
         self.elastic_initialisation = d.get()?;
         self.first_time_step = d.get()?;
+        let clock_ok = self.time.is_finite()
+            && self.time >= 0.0
+            && self.dt_prev.is_finite()
+            && self.dt_prev >= 0.0
+            && self.first_time_step.is_finite()
+            && self.first_time_step >= 0.0;
+        if !clock_ok {
+            return Err(DecodeError::Invalid(format!(
+                "clock: t = {} s, previous step {} s, first step {} s",
+                self.time, self.dt_prev, self.first_time_step
+            )));
+        }
         let builds: u64 = d.get()?;
         let reference: Vec<geosph_core::Vec2> = d.get()?;
         let n_boundaries: usize = d.get()?;

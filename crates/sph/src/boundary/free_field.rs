@@ -179,7 +179,9 @@ impl FreeFieldColumn {
             && profile.velocity.len() == n
             && profile.velocity_half.len() == n
             && profile.pore_pressure.len() == n
-            && (n == 0 || n == self.rows);
+            && (n == 0 || n == self.rows)
+            && profile.y.iter().all(|y| y.is_finite())
+            && profile.y.windows(2).all(|w| w[0] <= w[1]);
         if !consistent {
             return Err(DecodeError::Invalid(
                 "free-field profile rows do not match the column".into(),
