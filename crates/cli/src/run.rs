@@ -487,6 +487,7 @@ fn execute(
                     checkpoints.last = Some(relative(&dir, &w.path));
                     checkpoints.last_bytes = Some(w.bytes);
                     checkpoints.last_write_seconds = Some(w.seconds);
+                    checkpoints.total_write_seconds += w.seconds;
                     break Outcome::Interrupted;
                 }
                 Err(e) => {
@@ -513,6 +514,7 @@ fn execute(
                     checkpoints.last = Some(relative(&dir, &w.path));
                     checkpoints.last_bytes = Some(w.bytes);
                     checkpoints.last_write_seconds = Some(w.seconds);
+                    checkpoints.total_write_seconds += w.seconds;
                     progress_bar.note(&format!(
                         "checkpoint at t = {:.4} s: {} ({:.1} MB in {:.3} s)",
                         sim.time,

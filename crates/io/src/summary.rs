@@ -83,6 +83,8 @@ pub struct CheckpointSummary {
     pub last_bytes: Option<usize>,
     /// Time to encode, write, sync and rename it, s.
     pub last_write_seconds: Option<f64>,
+    /// Total time spent writing checkpoints in this segment, s.
+    pub total_write_seconds: f64,
     /// The checkpoint the run was resumed from, if it was.
     pub resumed_from: Option<String>,
 }
