@@ -371,7 +371,7 @@ fn check(case: &Path, force: bool) -> Result<(), Failure> {
     outln!(
         "size: {}; limits {} particles{}{}",
         plan.estimate.describe(),
-        limits.max_particles,
+        geosph_io::plan::thousands(limits.max_particles as u64),
         if limits.max_memory_bytes == u64::MAX {
             String::new()
         } else {
