@@ -708,7 +708,18 @@ impl Sanisand {
             let h = dt.min(1.0 - t);
             let d = *de * h;
             let (k1, _) = self.plastic_rate(&x, &alpha_in, &d);
-            let (k2, _) = self.plastic_rate(&(x + k1), &alpha_in, &d);
+            // The Euler predictor of a point at the p floor (liquefied) may dip below it; the
+            // corrector rate is taken at the floored predictor, as every accepted state is
+            // floored. Evaluated below the floor, the two rates differ by the kink of the cut-off
+            // rather than by the truncation error: the error test then rejects every substep
+            // longer than the tiny one that keeps p above the floor (found by replaying the
+            // point that stopped the 1.25 m liquefaction slope: 10,253 substeps for one
+            // increment, 10,000 allowed).
+            let mut predictor = x + k1;
+            if predictor.sigma.mean() < self.p_min() {
+                self.cut_off(&mut predictor);
+            }
+            let (k2, _) = self.plastic_rate(&predictor, &alpha_in, &d);
             let mut y = x + (k1 + k2) * 0.5;
             let scale = y.sigma.norm().max(500.0);
             let err = (k2.sigma - k1.sigma).norm() / (2.0 * scale);

@@ -353,3 +353,79 @@ fn a_failed_update_leaves_the_point_unchanged() {
     assert_eq!(s, s0);
     assert_eq!(state, st0);
 }
+
+/// Regression: the SANISAND-Sf point that stopped the liquefaction slope at 1.25 m after 44 s
+/// of shaking (a liquefied sand particle at the drained surface beyond the toe, p' at the
+/// floor p_min = 10.13 Pa, e = 1.20, l = 0.69), replayed exactly from the run's
+/// `failed_update.txt`. Its Euler predictor dipped below the p floor, the error test compared
+/// rates across the cut-off and rejected every substep longer than about 8e-4 of the increment:
+/// 10,253 substeps, over the limit of 10,000. With the corrector taken at the floored
+/// predictor it takes a handful of substeps, and the result agrees with the increment split
+/// into 1,000 parts to within the substep tolerance (STOL = 1e-4 of max(|σ|, 500 Pa)).
+#[test]
+fn liquefied_point_at_the_pressure_floor_integrates_in_few_substeps() {
+    use geosph_materials::SemifluidParams;
+    let mut params = SanisandParams::toyoura(0.81);
+    params.z_max = 30.0;
+    params.c_z = 3000.0;
+    let mut model = Sanisand {
+        params,
+        sf: Some(SemifluidParams {
+            x: 20.0,
+            c_l: 600.0,
+            p_th: 25e3,
+            f_l: 0.01,
+            n_l: 8.0,
+            c_r: 0.0,
+            normalise: false,
+        }),
+    };
+    let stress = Sym3::new(
+        439.2002951499976,
+        -237.8297596622515,
+        -170.97300553872444,
+        -88.13981870509646,
+    );
+    let de = Sym3::new(
+        -1.729193771105889e-6,
+        -3.989400234674739e-5,
+        -0.0,
+        4.640049759686956e-5,
+    );
+    let state = SanisandState {
+        alpha: Sym3::new(
+            0.4179038642761249,
+            -0.2393835210350428,
+            -0.17852034324108082,
+            -0.09132478250854188,
+        ),
+        alpha_in: Sym3::new(
+            -0.031351343389452044,
+            0.30081143250502884,
+            -0.2694600891155768,
+            0.12051854874043497,
+        ),
+        z: Sym3::new(
+            14.223523420208258,
+            -19.738291178824767,
+            5.514767758616564,
+            -7.933938246836872,
+        ),
+        e: 1.2034354280059705,
+        l: 0.6912609639835716,
+    };
+    // Few substeps suffice (the limit is lowered from 10,000 to 100 to say so).
+    model.params.numerics.max_substeps = 100;
+    let (mut s, mut st) = (stress, state);
+    model.update(&mut s, &mut st, &de).unwrap();
+    // Reference: the increment in 1,000 parts.
+    model.params.numerics.max_substeps = 10_000;
+    let (mut r, mut rt) = (stress, state);
+    for _ in 0..1000 {
+        model.update(&mut r, &mut rt, &(de * 1e-3)).unwrap();
+    }
+    let scale = r.norm().max(500.0);
+    let diff = (s - r).norm() / scale;
+    assert!(diff < 1e-3, "relative difference {diff:e}");
+    assert!(s.mean() >= model.p_min() * (1.0 - 1e-12));
+}
