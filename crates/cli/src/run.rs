@@ -483,11 +483,7 @@ fn execute(
             let wall = wall_before + start.elapsed().as_secs_f64();
             match write_checkpoint(&sim, &run_progress, &mut all, wall) {
                 Ok(w) => {
-                    checkpoints.written += 1;
-                    checkpoints.last = Some(relative(&dir, &w.path));
-                    checkpoints.last_bytes = Some(w.bytes);
-                    checkpoints.last_write_seconds = Some(w.seconds);
-                    checkpoints.total_write_seconds += w.seconds;
+                    record(&mut checkpoints, &dir, &w);
                     break Outcome::Interrupted;
                 }
                 Err(e) => {
@@ -510,11 +506,7 @@ fn execute(
             let wall = wall_before + start.elapsed().as_secs_f64();
             match write_checkpoint(&sim, &run_progress, &mut all, wall) {
                 Ok(w) => {
-                    checkpoints.written += 1;
-                    checkpoints.last = Some(relative(&dir, &w.path));
-                    checkpoints.last_bytes = Some(w.bytes);
-                    checkpoints.last_write_seconds = Some(w.seconds);
-                    checkpoints.total_write_seconds += w.seconds;
+                    record(&mut checkpoints, &dir, &w);
                     progress_bar.note(&format!(
                         "checkpoint at t = {:.4} s: {} ({:.1} MB in {:.3} s)",
                         sim.time,
@@ -726,6 +718,15 @@ fn last_snapshot(pvd: &Path) -> Option<(f64, String)> {
         Some(line[start..end].to_string())
     };
     Some((field("timestep")?.parse().ok()?, field("file")?))
+}
+
+/// Counts a checkpoint just written into the run's summary.
+fn record(summary: &mut CheckpointSummary, dir: &Path, w: &checkpoint::Written) {
+    summary.written += 1;
+    summary.last = Some(relative(dir, &w.path));
+    summary.last_bytes = Some(w.bytes);
+    summary.last_write_seconds = Some(w.seconds);
+    summary.total_write_seconds += w.seconds;
 }
 
 fn relative(dir: &Path, path: &Path) -> String {
