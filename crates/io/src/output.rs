@@ -331,35 +331,7 @@ impl ProbeWriter {
         interval: f64,
         dynamic: Vec<bool>,
     ) -> std::io::Result<Self> {
-        let pdir = dir.join("probes");
-        if !probes.is_empty() {
-            std::fs::create_dir_all(&pdir)?;
-        }
-        let mut states = Vec::new();
-        for p in probes {
-            let path = pdir.join(format!("{}.csv", p.name));
-            let named = |e: std::io::Error| {
-                std::io::Error::new(e.kind(), format!("cannot write {}: {e}", path.display()))
-            };
-            let mut writer = std::io::BufWriter::new(std::fs::File::create(&path).map_err(named)?);
-            writeln!(writer, "{PROBE_HEADER}").map_err(named)?;
-            states.push(ProbeState {
-                name: p.name.clone(),
-                position: p.position,
-                writer,
-                path,
-                lost: false,
-            });
-        }
-        Ok(ProbeWriter {
-            probes: states,
-            interval,
-            next_time: 0.0,
-            shaking_start: None,
-            dynamic,
-            active: false,
-            rows: 0,
-        })
+        Self::open(dir, probes, interval, dynamic, false)
     }
 
     /// The probes of an interrupted run in `dir/probes`, to be continued from a checkpoint by
@@ -370,23 +342,44 @@ impl ProbeWriter {
         interval: f64,
         dynamic: Vec<bool>,
     ) -> std::io::Result<Self> {
+        Self::open(dir, probes, interval, dynamic, true)
+    }
+
+    /// Creates the probe files (with their header), or reopens them for appending when
+    /// `resuming`.
+    fn open(
+        dir: &Path,
+        probes: &[ProbePlan],
+        interval: f64,
+        dynamic: Vec<bool>,
+        resuming: bool,
+    ) -> std::io::Result<Self> {
         let pdir = dir.join("probes");
+        if !probes.is_empty() && !resuming {
+            std::fs::create_dir_all(&pdir)?;
+        }
         let mut states = Vec::new();
         for p in probes {
             let path = pdir.join(format!("{}.csv", p.name));
-            let file = std::fs::OpenOptions::new()
-                .append(true)
-                .open(&path)
-                .map_err(|e| {
-                    std::io::Error::new(
-                        e.kind(),
-                        format!("cannot reopen {} to continue it: {e}", path.display()),
-                    )
-                })?;
+            let named = |what: &str, e: std::io::Error| {
+                std::io::Error::new(e.kind(), format!("cannot {what} {}: {e}", path.display()))
+            };
+            let writer = if resuming {
+                let file = std::fs::OpenOptions::new()
+                    .append(true)
+                    .open(&path)
+                    .map_err(|e| named("reopen", e))?;
+                std::io::BufWriter::new(file)
+            } else {
+                let file = std::fs::File::create(&path).map_err(|e| named("write", e))?;
+                let mut w = std::io::BufWriter::new(file);
+                writeln!(w, "{PROBE_HEADER}").map_err(|e| named("write", e))?;
+                w
+            };
             states.push(ProbeState {
                 name: p.name.clone(),
                 position: p.position,
-                writer: std::io::BufWriter::new(file),
+                writer,
                 path,
                 lost: false,
             });
