@@ -70,6 +70,9 @@ pub struct SanisandNumerics {
     pub p_r_ratio: f64,
     /// What the tension cut-off does when p falls below p_min.
     pub cut_off: CutOff,
+    /// When an increment exhausts `max_substeps`, integrate it again from the start as 1,024,
+    /// then 16,384, equal sub-increments, within 4 × `max_substeps` substeps each (default true).
+    pub subincrements: bool,
 }
 
 /// The tension cut-off rule of theory.md 5b.10.
@@ -122,6 +125,7 @@ impl Default for SanisandNumerics {
             p_min_ratio: 1e-4,
             p_r_ratio: 0.01,
             cut_off: CutOff::KeepDeviator,
+            subincrements: true,
         }
     }
 }
@@ -360,6 +364,9 @@ struct Local {
     /// Denominator H of the loading index.
     h_denominator: f64,
 }
+
+/// The substeps the sub-increment fallback may spend per attempt, in units of `max_substeps`.
+const SUBINCREMENT_BUDGET: usize = 4;
 
 impl Sanisand {
     /// Elastic shear modulus G of theory.md eq. 31 at mean stress `p` and void ratio `e`, Pa.
@@ -743,7 +750,16 @@ impl ConstitutiveModel for Sanisand {
         // The only variable written before the end is α_in (at a load reversal): put it back
         // on an error, so that a failed update leaves the point as it was.
         let alpha_in = state.alpha_in;
-        let result = self.integrate(stress, state, de);
+        let result = self
+            .integrate(stress, state, de, self.params.numerics.max_substeps)
+            .map(|_| ());
+        let result = match result {
+            Err(MaterialError::TooManySubsteps { .. }) if self.params.numerics.subincrements => {
+                state.alpha_in = alpha_in;
+                self.integrate_in_parts(stress, state, de).or(result)
+            }
+            other => other,
+        };
         if result.is_err() {
             state.alpha_in = alpha_in;
         }
@@ -803,13 +819,59 @@ impl ConstitutiveModel for Sanisand {
 }
 
 impl Sanisand {
-    /// The stress update of [`ConstitutiveModel::update`]; it may leave α_in changed on an error.
-    fn integrate(
+    /// The increment `de` again from the start as 1,024, then 16,384, equal sub-increments,
+    /// sharing a budget of [`SUBINCREMENT_BUDGET`] × `max_substeps` substeps per attempt: the
+    /// fallback of [`ConstitutiveModel::update`] when one call exhausts its substeps. A liquefied
+    /// point at a few hundred pascals under a shear increment of a sixth of its strength (found
+    /// at the toe of the 1.25 m lateral spread) makes the substep error estimate jump with the
+    /// loading/unloading test at every step, so the substeps shrink to ΔT_min and 10,000 of them
+    /// cover 0.73 of the increment. Split into parts it integrates, but such a point is
+    /// path-sensitive: the load-reversal test (eq. 47) runs once per call, and 16, 64, 256, 1,000
+    /// and 10,000 parts give p' = 208, 193, 252, 257 and 257 Pa. Hence the fine split, which
+    /// agrees with the converged answer. The budget bounds what a hopeless increment costs
+    /// (at most 1 + 2 × 4 times a normal failure). On success `stress` and `state` hold the
+    /// result; on an error they are left as they were.
+    fn integrate_in_parts(
         &self,
         stress: &mut Sym3,
         state: &mut SanisandState,
         de: &Sym3,
     ) -> Result<(), MaterialError> {
+        let budget = SUBINCREMENT_BUDGET * self.params.numerics.max_substeps;
+        let mut last = Err(MaterialError::TooManySubsteps {
+            model: self.name(),
+            substeps: self.params.numerics.max_substeps,
+        });
+        for parts in [1024usize, 16384] {
+            if parts > budget {
+                break;
+            }
+            let (mut s, mut st) = (*stress, *state);
+            let piece = *de * (1.0 / parts as f64);
+            let mut left = budget;
+            last = (0..parts).try_for_each(|_| {
+                let used = self.integrate(&mut s, &mut st, &piece, left)?;
+                left -= used;
+                Ok(())
+            });
+            if last.is_ok() {
+                *stress = s;
+                *state = st;
+                return Ok(());
+            }
+        }
+        last
+    }
+
+    /// The stress update of [`ConstitutiveModel::update`] within `budget` substeps; it returns
+    /// the substeps used, and may leave α_in changed on an error.
+    fn integrate(
+        &self,
+        stress: &mut Sym3,
+        state: &mut SanisandState,
+        de: &Sym3,
+        budget: usize,
+    ) -> Result<usize, MaterialError> {
         let model = self.name();
         if !de.is_finite() || !stress.is_finite() {
             return Err(MaterialError::NonFinite {
@@ -847,7 +909,7 @@ impl Sanisand {
         let mut substeps = 0usize;
         while t < 1.0 - 1e-12 {
             substeps += 1;
-            if substeps > num.max_substeps {
+            if substeps > budget {
                 return Err(MaterialError::TooManySubsteps {
                     model,
                     substeps: num.max_substeps,
@@ -954,6 +1016,6 @@ impl Sanisand {
         state.z = x.z;
         state.e = x.e;
         state.l = x.l;
-        Ok(())
+        Ok(substeps)
     }
 }

@@ -341,6 +341,8 @@ mod robustness {
 fn a_failed_update_leaves_the_point_unchanged() {
     let mut model = toyoura(0.81);
     model.params.numerics.max_substeps = 2;
+    // Without the sub-increment fallback, which would integrate this increment.
+    model.params.numerics.subincrements = false;
     let stress = Sym3::new(100e3, 60e3, 60e3, 15e3);
     let mut state = model.initial_state(&stress);
     state.alpha_in = Sym3::new(0.05, -0.03, -0.02, 0.01);
@@ -414,8 +416,10 @@ fn liquefied_point_at_the_pressure_floor_integrates_in_few_substeps() {
         e: 1.2034354280059705,
         l: 0.6912609639835716,
     };
-    // Few substeps suffice (the limit is lowered from 10,000 to 100 to say so).
+    // Few substeps suffice (the limit is lowered from 10,000 to 100 to say so, and the
+    // sub-increment fallback is off so that it cannot be what succeeds).
     model.params.numerics.max_substeps = 100;
+    model.params.numerics.subincrements = false;
     let (mut s, mut st) = (stress, state);
     model.update(&mut s, &mut st, &de).unwrap();
     // Reference: the increment in 1,000 parts.
@@ -428,4 +432,94 @@ fn liquefied_point_at_the_pressure_floor_integrates_in_few_substeps() {
     let diff = (s - r).norm() / scale;
     assert!(diff < 1e-3, "relative difference {diff:e}");
     assert!(s.mean() >= model.p_min() * (1.0 - 1e-12));
+}
+
+/// The point that stopped the 1.25 m lateral spread after the free-field change of issue 14
+/// (t = 11.5 s, a liquefied sand particle at (137.8, 19.4) m near the toe surface, from its
+/// `failed_update.txt`): p' = 172 Pa, q = 890 Pa, e = 1.105, under a shear increment that moves q
+/// by about a sixth. Its substep error estimate jumps with the loading/unloading test at every
+/// step, the substeps shrink to ΔT_min and 10,000 of them cover only 0.73 of the increment. The
+/// update integrates it again as equal sub-increments, and the result agrees with the increment
+/// split into 10,000 parts.
+#[test]
+fn liquefied_point_under_a_large_shear_increment_integrates_in_sub_increments() {
+    use geosph_materials::SemifluidParams;
+    let mut params = SanisandParams::toyoura(0.81);
+    params.z_max = 30.0;
+    params.c_z = 3000.0;
+    let mut model = Sanisand {
+        params,
+        sf: Some(SemifluidParams {
+            x: 20.0,
+            c_l: 600.0,
+            p_th: 25e3,
+            f_l: 0.01,
+            n_l: 8.0,
+            c_r: 0.0,
+            normalise: false,
+        }),
+    };
+    let stress = Sym3::new(
+        599.5199092056941,
+        -128.74646308128519,
+        45.34179953752979,
+        -345.35003283840814,
+    );
+    let de = Sym3::new(
+        -1.1213235038094848e-6,
+        -1.844169328761302e-5,
+        -0.0,
+        -3.0918037052121744e-5,
+    );
+    let state = SanisandState {
+        alpha: Sym3::new(
+            0.36987809004627836,
+            -0.24577617485213532,
+            -0.0989137854540637,
+            -0.2912107479751152,
+        ),
+        alpha_in: Sym3::new(
+            0.5757716504664102,
+            -0.24100309386362329,
+            -0.3347685566027869,
+            -0.15278424016742376,
+        ),
+        z: Sym3::new(
+            -15.061627900603897,
+            8.770959467590096,
+            6.290668433013897,
+            16.219316197597017,
+        ),
+        e: 1.1051116165072008,
+        l: 0.6777246166728987,
+    };
+    // Without the fallback the one call fails, as it did in the run.
+    model.params.numerics.subincrements = false;
+    let (mut s, mut st) = (stress, state);
+    assert!(model.update(&mut s, &mut st, &de).is_err());
+    assert_eq!(
+        (s, st),
+        (stress, state),
+        "a failed update leaves the point as it was"
+    );
+    // With it the update succeeds.
+    model.params.numerics.subincrements = true;
+    model.update(&mut s, &mut st, &de).unwrap();
+    // Reference: the increment in 10,000 parts.
+    let (mut r, mut rt) = (stress, state);
+    for _ in 0..10_000 {
+        model.update(&mut r, &mut rt, &(de * 1e-4)).unwrap();
+    }
+    let scale = r.norm().max(500.0);
+    let diff = (s - r).norm() / scale;
+    println!(
+        "p' {:.2} Pa, q {:.2} Pa; 10,000 parts: p' {:.2} Pa, q {:.2} Pa; difference {diff:.2e}",
+        s.mean(),
+        s.von_mises(),
+        r.mean(),
+        r.von_mises()
+    );
+    // 0.5 %: 1,024 parts against 10,000 (both converged to the load-reversal test run at every
+    // part; coarser splits scatter by 20 %, see `Sanisand::integrate_in_parts`).
+    assert!(diff < 5e-3, "relative difference {diff:e}");
 }
