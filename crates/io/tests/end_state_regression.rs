@@ -10,6 +10,9 @@
 //! - issue 14: the free-field sides' boundary particles move with the edge of the model and
 //!   their dashpots take the edge soil's current impedance (quickstart and slope; the column,
 //!   without free-field sides, is unchanged).
+//! - issue 15: the MCC p_c at the switch is OCR times the size of the yield surface through the
+//!   stress, and a geostatic stage with the elastic stand-ins is followed by a re-equilibration
+//!   with the real models (slope and column; the quickstart, all linear elastic, is unchanged).
 //!
 //! The three runs:
 //! - the built-in quickstart (layered elastic slope, free-field sides, compliant base, Ricker
@@ -273,7 +276,7 @@ fn saturated_sanisand_sf_column_end_state_is_bitwise_unchanged() {
     check(
         "column",
         end_state(&saturated_column(), "column"),
-        (0x0de4_634b_d324_fa83, 23_808, &[5501, 17444]),
+        (0x8043_4945_d84c_5f61, 23_808, &[5501, 1534, 17445]),
     );
 }
 
@@ -282,6 +285,6 @@ fn saturated_free_field_slope_end_state_is_bitwise_unchanged() {
     check(
         "slope",
         end_state(&saturated_slope(), "slope"),
-        (0x9d7b_ecc0_9672_378e, 187_508, &[4429, 7015]),
+        (0x9cfc_3bdb_a7d6_1770, 187_508, &[4429, 4385, 7014]),
     );
 }

@@ -48,7 +48,7 @@ pub struct MccParams {
     pub nu: f64,
     /// Initial void ratio e0 (–).
     pub void_ratio: f64,
-    /// Isotropic overconsolidation ratio: p_c0 = OCR · p0 (theory.md decision 23).
+    /// Overconsolidation ratio: p_c0 = OCR · (p0 + q0²/(M² p0)) (theory.md 5d, decision 23).
     pub ocr: f64,
     /// Floor of p in the elastic moduli, Pa (default 1 kPa).
     pub p_min: f64,
@@ -149,6 +149,18 @@ impl Mcc {
         let p = stress.mean();
         let s = stress.dev();
         1.5 * s.ddot(s) / (self.params.m * self.params.m) + p * (p - pc)
+    }
+
+    /// The size p_c of the yield surface through `stress`, p + q²/(M² p), Pa (0 at p ≤ 0): the
+    /// OCR multiplies it (theory.md 5d), so that a state at rest with q > 0 starts inside the
+    /// surface for OCR > 1 and on it for OCR = 1, rather than outside it.
+    pub fn yield_size_through(&self, stress: &Sym3) -> f64 {
+        let p = stress.mean();
+        if p <= 0.0 {
+            return 0.0;
+        }
+        let s = stress.dev();
+        p + 1.5 * s.ddot(s) / (self.params.m * self.params.m * p)
     }
 
     /// Elastic moduli of theory.md eq. 54 at mean stress `p` (floored at p_min) and void ratio `e`.
@@ -280,9 +292,8 @@ impl ConstitutiveModel for Mcc {
     }
 
     fn initial_state(&self, stress: &Sym3) -> MccState {
-        let p0 = stress.mean().max(0.0);
         MccState {
-            pc: (self.params.ocr * p0).max(self.params.pc_min),
+            pc: (self.params.ocr * self.yield_size_through(stress)).max(self.params.pc_min),
             e: self.params.void_ratio,
             tension_cutoffs: 0,
         }

@@ -703,3 +703,40 @@ fn random_walk_with_random_parameters_is_safe() {
     println!("random walks, random parameters: {count:?}");
     assert!(count.plastic > 1000 && count.elastic > 1000, "{count:?}");
 }
+
+/// The state at rest after a geostatic stage has q > 0 (K0 < 1). The OCR multiplies the size of
+/// the yield surface through that stress (theory.md 5d), so a normally consolidated point
+/// starts on the surface and an overconsolidated one inside it, and an elastic increment that
+/// leaves the stress where it is changes nothing. With p_c = OCR · p instead, an OCR of 1 put
+/// every such point outside the surface, and the first update of the shaking stage moved it
+/// (the hand-over of issue 15: 2.9 mm at the crest of a dry OCR-4 slope whose crest points had
+/// q/p up to 1.8 > √3 M).
+#[test]
+fn the_state_at_rest_starts_on_or_inside_the_yield_surface() {
+    for (k0, ocr) in [(0.58, 1.0), (0.58, 4.0), (0.3, 1.0), (0.2, 4.0)] {
+        let m = seed_clay(ocr);
+        let stress = Sym3::new(k0 * P0, P0, k0 * P0, 0.1 * P0);
+        let state = m.initial_state(&stress);
+        let f = f_rel(&m, &stress, &state);
+        let p = stress.mean();
+        let q = stress.von_mises();
+        let expected = ocr * (p + q * q / (m.params.m * m.params.m * p));
+        assert!(
+            (state.pc - expected).abs() <= 1e-12 * expected,
+            "K0 {k0}, OCR {ocr}: p_c {}",
+            state.pc
+        );
+        if ocr == 1.0 {
+            // On the surface to rounding (f relative to p_c²).
+            assert!(f.abs() < 1e-12, "K0 {k0}: f/p_c² = {f:e}");
+        } else {
+            // f/p_c² = −(OCR − 1) p / (OCR² p_eq): −0.045 for the steepest state here.
+            assert!(f < -0.01, "K0 {k0}, OCR {ocr}: f/p_c² = {f:e}");
+        }
+        // A zero increment leaves the point as it is.
+        let (mut s, mut st) = (stress, state);
+        m.update(&mut s, &mut st, &Sym3::ZERO).unwrap();
+        assert!((s - stress).norm() <= 1e-9 * P0, "K0 {k0}, OCR {ocr}");
+        assert_eq!(st.pc, state.pc);
+    }
+}

@@ -271,9 +271,23 @@ impl Simulation {
             self.start_stage(stages, progress, observer)?;
         }
         let mode = stage.mode();
-        let equilibrium = match &stage.kind {
-            StageKind::Geostatic { equilibrium, .. } => *equilibrium,
-            StageKind::Dynamic { .. } => None,
+        // Equilibrium is judged only after one period of the damping (π / c_d: the vertical
+        // shear-wave travel time t_s with `damping = "auto"`), so that a stage which starts at
+        // rest is not taken as settled before the model has had time to respond.
+        let (equilibrium, settle_time) = match &stage.kind {
+            StageKind::Geostatic {
+                equilibrium,
+                damping,
+                ..
+            } => (
+                *equilibrium,
+                if *damping > 0.0 {
+                    std::f64::consts::PI / damping
+                } else {
+                    0.0
+                },
+            ),
+            StageKind::Dynamic { .. } => (None, 0.0),
         };
         let stage_time = self.model.time - progress.start_time;
         let dt = self.evaluate(&mode, stage_time)?;
@@ -286,7 +300,8 @@ impl Simulation {
         // the accumulated time never adds a needless extra step.
         let time_up = stage_time >= stage.duration - 1e-6 * dt;
         let settled = equilibrium.is_some_and(|e| {
-            progress.ke_peak > 0.0
+            stage_time >= settle_time
+                && progress.ke_peak > 0.0
                 && ke <= e.kinetic_energy_ratio * progress.ke_peak
                 && max_speed <= e.max_speed
         });
@@ -356,7 +371,14 @@ impl Simulation {
         progress.begun = true;
         progress.start_time = self.model.time;
         progress.start_step = self.model.step;
-        progress.ke_peak = 0.0;
+        // A geostatic stage after a geostatic one (the re-equilibration with the real models,
+        // theory.md 7.3) continues the same initialisation: its equilibrium test measures the
+        // kinetic energy against the peak of the whole sequence, not against its own small one.
+        let continues =
+            stage.kind.is_geostatic() && index > 0 && stages[index - 1].kind.is_geostatic();
+        if !continues {
+            progress.ke_peak = 0.0;
+        }
         progress.dt_range = (f64::INFINITY, 0.0);
         progress.fallbacks = 0;
         Ok(())

@@ -567,6 +567,10 @@ pub struct StageSpec {
     /// Geostatic: load with each soil's elastic stand-in and initialise the real model from
     /// the equilibrium stress at the switch (default true; theory.md 7.2–7.3).
     pub elastic_initialisation: Option<bool>,
+    /// Geostatic with elastic initialisation: follow it with a damped stage of the same
+    /// damping and duration with the real models, to their own equilibrium (default true;
+    /// theory.md 7.3).
+    pub re_equilibrate: Option<bool>,
     /// Artificial viscosity α_Π in this stage (default: `[solver]`).
     pub artificial_viscosity: Option<f64>,
     /// Artificial stress ε_as in this stage (default: `[solver]`).

@@ -157,7 +157,11 @@ fn build(
     let f_max = speeds.slowest / (10.0 * grid.dx);
     let mut base_motion = model::motion(ctx, case.motion.as_ref(), base_dir, f_max)?;
     let sides = model::sides(ctx, &case.boundaries, &static_sides, &mut base_motion)?;
-    let stages = stages::stages(ctx, &case.stages, &default_stab, &speeds)?;
+    // Only a soil whose stand-in is not the model itself needs the re-equilibration.
+    let stand_ins = materials
+        .iter()
+        .any(|m| !matches!(m.model, geosph_materials::AnyModel::LinearElastic(_)));
+    let stages = stages::stages(ctx, &case.stages, &default_stab, &speeds, stand_ins)?;
     let probes = stages::probes(ctx, &case.probes, d, &grid, &lattice)?;
     stages::output(ctx, &case.output)?;
 

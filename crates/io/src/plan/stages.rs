@@ -20,12 +20,15 @@ pub struct ProbePlan {
 }
 
 /// The stages in order, each with its stabilisation (`default_stab` from `[solver]` unless
-/// overridden) and damping (geostatic `"auto"` from the at-rest shear-wave travel time).
+/// overridden) and damping (geostatic `"auto"` from the at-rest shear-wave travel time), each
+/// geostatic stage with the elastic stand-ins followed by its re-equilibration with the real
+/// models when `stand_ins` (some material is not linear elastic).
 pub(super) fn stages(
     ctx: &Ctx<'_>,
     specs: &[StageSpec],
     default_stab: &StabilisationParams,
     speeds: &AtRestSpeeds,
+    stand_ins: bool,
 ) -> Result<Vec<Stage>, InputError> {
     if specs.is_empty() {
         return Err(ctx.err(KeyPath::default(), "the case defines no [[stage]]"));
@@ -49,6 +52,11 @@ pub(super) fn stages(
             },
             beta: default_stab.beta,
         };
+        // The re-equilibration with the real models that follows a geostatic stage with the
+        // elastic stand-ins (theory.md 7.3): the stand-ins' equilibrium stress may lie outside
+        // what the real model can carry (a sand slope's crest, q/p up to 4 against M = 1.25),
+        // and without it the shaking stage starts by flowing to the real equilibrium.
+        let mut re_equilibration = None;
         let kind = match st.kind {
             StageKindSpec::Geostatic => {
                 let damping = match st.damping {
@@ -67,18 +75,38 @@ pub(super) fn stages(
                 if let Some(v) = st.max_speed {
                     e.max_speed = ctx.non_negative(sk("max_speed"), v)?;
                 }
+                let elastic_initialisation = st.elastic_initialisation.unwrap_or(true);
+                if st.re_equilibrate.is_some() && !elastic_initialisation {
+                    return Err(ctx.err(
+                        sk("re_equilibrate"),
+                        "only a geostatic stage with elastic_initialisation = true takes this key",
+                    ));
+                }
+                if stand_ins && elastic_initialisation && st.re_equilibrate.unwrap_or(true) {
+                    re_equilibration = Some(Stage {
+                        name: format!("{}: real models", stage_name(st)),
+                        kind: StageKind::Geostatic {
+                            damping,
+                            equilibrium: Some(e),
+                            elastic_initialisation: false,
+                        },
+                        duration,
+                        stabilisation,
+                    });
+                }
                 StageKind::Geostatic {
                     damping,
                     equilibrium: match st.until.unwrap_or(Until::Equilibrium) {
                         Until::Equilibrium => Some(e),
                         Until::Duration => None,
                     },
-                    elastic_initialisation: st.elastic_initialisation.unwrap_or(true),
+                    elastic_initialisation,
                 }
             }
             StageKindSpec::Dynamic => {
                 for (key, present) in [
                     ("until", st.until.is_some()),
+                    ("re_equilibrate", st.re_equilibrate.is_some()),
                     ("kinetic_energy_ratio", st.kinetic_energy_ratio.is_some()),
                     ("max_speed", st.max_speed.is_some()),
                     (
@@ -103,18 +131,23 @@ pub(super) fn stages(
                 StageKind::Dynamic { damping }
             }
         };
-        let name = st.name.clone().unwrap_or_else(|| match st.kind {
-            StageKindSpec::Geostatic => "geostatic".into(),
-            StageKindSpec::Dynamic => "dynamic".into(),
-        });
         stages.push(Stage {
-            name,
+            name: stage_name(st),
             kind,
             duration,
             stabilisation,
         });
+        stages.extend(re_equilibration);
     }
     Ok(stages)
+}
+
+/// The stage's name, or its kind's.
+fn stage_name(st: &StageSpec) -> String {
+    st.name.clone().unwrap_or_else(|| match st.kind {
+        StageKindSpec::Geostatic => "geostatic".into(),
+        StageKindSpec::Dynamic => "dynamic".into(),
+    })
 }
 
 /// The probes, each within one spacing of a particle of the filled lattice.
