@@ -13,12 +13,11 @@
 //!
 //! Times are measured from the start of the first dynamic stage (the start of shaking).
 
-use crate::output::excess_ratio;
+use crate::output::{RU_FLOOR, excess_ratio};
 use geosph_core::Vec2;
 use geosph_core::persist::{Decoder, Encoder};
 use geosph_sph::Model;
 use geosph_sph::observer::{Observer, ObserverError, StepView};
-use geosph_sph::particles::Hydraulic;
 use geosph_sph::stage::Stage;
 use serde::Serialize;
 use std::io::Write;
@@ -38,12 +37,25 @@ pub struct EngineeringSummary {
     pub final_toe_displacement: Option<f64>,
     /// Largest settlement (downward displacement) of the crest point, m.
     pub max_crest_settlement: Option<f64>,
-    /// First time (from the start of shaking) a saturated particle reached r_u ≥ 0.9, s.
+    /// First time (from the start of shaking) a saturated particle reached r_u ≥ 0.9, s (r_u
+    /// here and below only where σ'_v0 ≥ `ru_floor`).
     pub first_ru_09_any: Option<f64>,
     /// First time a tenth of the saturated particles had r_u ≥ 0.9, s.
     pub first_ru_09_tenth: Option<f64>,
     /// Largest r_u over the saturated particles and the run (–).
     pub max_ru: Option<f64>,
+    /// The σ'_v0 below which a particle's r_u is not reported nor counted here, Pa.
+    pub ru_floor: RuFloor,
+}
+
+/// Written as [`RU_FLOOR`], Pa, so that `summary.json` says where r_u was left out.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RuFloor;
+
+impl Serialize for RuFloor {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_f64(RU_FLOOR)
+    }
 }
 
 /// The observer that tracks them.
@@ -160,6 +172,7 @@ impl Observer for EngineeringTracker {
             first_ru_09_any: d.get()?,
             first_ru_09_tenth: d.get()?,
             max_ru: d.get()?,
+            ru_floor: RuFloor,
         };
         Ok(())
     }
@@ -188,10 +201,10 @@ impl Observer for EngineeringTracker {
             .map(|u| u.y);
         let (mut saturated, mut liquefied, mut ru_max) = (0usize, 0usize, f64::NEG_INFINITY);
         for i in 0..p.n_real {
-            if p.hydraulic[i] != Hydraulic::Saturated {
+            // Only where r_u is defined: saturated, σ'_v0 above the floor.
+            let Some(ru) = excess_ratio(p, i) else {
                 continue;
-            }
-            let ru = excess_ratio(p, i);
+            };
             saturated += 1;
             ru_max = ru_max.max(ru);
             liquefied += (ru >= RU_LIQUEFIED) as usize;

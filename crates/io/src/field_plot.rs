@@ -52,9 +52,7 @@ impl PlotField {
                 let e = p.strain[i].dev();
                 Some(100.0 * (2.0 / 3.0 * e.ddot(e)).sqrt())
             }
-            PlotField::ExcessRatio => (p.hydraulic[i]
-                == geosph_sph::particles::Hydraulic::Saturated)
-                .then(|| excess_ratio(p, i)),
+            PlotField::ExcessRatio => excess_ratio(p, i),
         }
     }
 

@@ -11,15 +11,18 @@ use geosph_sph::observer::{Observer, ObserverError, StepView};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// Excess pore pressure ratio r_u = (p_w − p_w0) / σ'_v0 of particle `i` (0 for dry particles
-/// or a non-compressed reference, theory.md 2.6).
-pub fn excess_ratio(p: &geosph_sph::particles::Particles, i: usize) -> f64 {
+/// The initial vertical effective stress below which r_u is not reported, Pa. Near a drained
+/// surface σ'_v0 tends to zero and Δp_w / σ'_v0 grows without meaning (r_u in the thousands
+/// where σ'_v0 is a few hundred pascals), so r_u is given only where σ'_v0 ≥ 5 kPa (about 0.5 m
+/// of buoyant soil), as the liquefaction literature reads it; `summary.json` states the floor.
+pub const RU_FLOOR: f64 = 5e3;
+
+/// Excess pore pressure ratio r_u = (p_w − p_w0) / σ'_v0 of particle `i` (theory.md 2.6);
+/// `None` for a particle that is not saturated or whose σ'_v0 is below [`RU_FLOOR`].
+pub fn excess_ratio(p: &geosph_sph::particles::Particles, i: usize) -> Option<f64> {
     let sv0 = p.vertical_stress_ref[i];
-    if p.hydraulic[i] == geosph_sph::particles::Hydraulic::Saturated && sv0 > 0.0 {
-        (p.pore_pressure[i] - p.pore_pressure_ref[i]) / sv0
-    } else {
-        0.0
-    }
+    (p.hydraulic[i] == geosph_sph::particles::Hydraulic::Saturated && sv0 >= RU_FLOOR)
+        .then(|| (p.pore_pressure[i] - p.pore_pressure_ref[i]) / sv0)
 }
 
 /// Opens an existing output file of an interrupted run and cuts it back to `len` bytes, its
@@ -184,7 +187,7 @@ impl SnapshotWriter {
                     arrays.push(DataArray {
                         name: "ru",
                         components: 1,
-                        values: scalar(&|i| excess_ratio(p, i)),
+                        values: scalar(&|i| excess_ratio(p, i).unwrap_or(f64::NAN)),
                     });
                 }
                 Field::Porosity => arrays.push(DataArray {
@@ -455,7 +458,12 @@ impl Observer for ProbeWriter {
                     -st.mean(),
                     s.pore_pressure,
                     s.excess_pore_pressure,
-                    s.ru,
+                    // Not reported below the floor (`RU_FLOOR`), nor where no saturated soil is.
+                    if s.vertical_stress_ref >= RU_FLOOR {
+                        s.ru
+                    } else {
+                        f64::NAN
+                    },
                     s.porosity
                 )
                 .map_err(|e| format!("cannot write {}: {e}", p.path.display()))?;
@@ -473,5 +481,41 @@ impl Observer for ProbeWriter {
             self.flush()?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use geosph_core::Sym3;
+    use geosph_materials::AnyState;
+    use geosph_sph::particles::{Hydraulic, Particles};
+
+    /// r_u is reported only for saturated particles with σ'_v0 at or above the floor: the
+    /// drained-surface particle with σ'_v0 = 200 Pa and 50 kPa of excess pressure (r_u 250, the
+    /// artefact of the 1.25 m lateral spread) is left out, the one at 50 kPa is not.
+    #[test]
+    fn ru_is_reported_only_above_the_floor() {
+        let mut p = Particles::default();
+        for (sv0, saturated) in [(200.0, true), (RU_FLOOR, true), (50e3, true), (50e3, false)] {
+            let i = p.push(
+                Vec2::ZERO,
+                1.0,
+                2000.0,
+                0,
+                Sym3::ZERO,
+                AnyState::LinearElastic(()),
+            );
+            p.vertical_stress_ref[i] = sv0;
+            p.pore_pressure[i] = 50e3;
+            if saturated {
+                p.hydraulic[i] = Hydraulic::Saturated;
+            }
+        }
+        p.n_real = p.len();
+        assert_eq!(excess_ratio(&p, 0), None);
+        assert_eq!(excess_ratio(&p, 1), Some(50e3 / RU_FLOOR));
+        assert_eq!(excess_ratio(&p, 2), Some(1.0));
+        assert_eq!(excess_ratio(&p, 3), None);
     }
 }

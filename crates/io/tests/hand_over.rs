@@ -10,7 +10,9 @@
 //! to 4 at a sand slope's crest, M = 1.25), so the shaking began by flowing to the real
 //! equilibrium (13 mm at the crest of a 10 m SANISAND slope); a geostatic stage with the
 //! stand-ins is now followed by a damped re-equilibration with the real models
-//! (`re_equilibrate`, default true). The saturated slopes use the pore-pressure diffusion
+//! (`re_equilibrate`, default true). A third cause moved the saturated sand slopes: their
+//! body above the water table was saturated with zero pore pressure; the table is now the
+//! phreatic level (theory.md 2.10). The saturated slopes use the pore-pressure diffusion
 //! δ_p = 0.3: without it a nearly undrained saturated slope develops the particle-to-particle
 //! mode of issue 15 even under a null motion (measured: 5.4 m/s within 2 s in a 60 m MCC slope).
 
@@ -170,7 +172,7 @@ fn check(cases: &[(&str, &str, bool)]) {
 #[test]
 fn slopes_at_equilibrium_stay_still_under_a_null_motion() {
     let sanisand = SANISAND.replace("MODEL", "sanisand");
-    // Measured: 0.041, 0.086 and 0.039 mm.
+    // Measured: 0.041, 0.049 and 0.039 mm.
     check(&[
         ("MCC, dry", MCC, false),
         ("MCC, saturated", MCC, true),
@@ -178,14 +180,10 @@ fn slopes_at_equilibrium_stay_still_under_a_null_motion() {
     ]);
 }
 
-/// Open (issue 15): the saturated sand slopes still move 0.25 mm (SANISAND) and 0.28 mm
-/// (SANISAND-Sf) in the first 2 s, above the 0.1 mm bound. Their slope body lies above the water
-/// table but is saturated (saturation is a property of the material, issue 15 item 4), so the
-/// shaking stage, which integrates the pore pressure that the geostatic stage holds
-/// hydrostatic, starts with stiff water in soil that carries no pore pressure. Run with
-/// `--ignored` to see where it stands.
+/// The saturated sand slopes, whose body lies above the water table: before the table was the
+/// phreatic level (theory.md 2.10) that body was saturated with zero pore pressure, and they
+/// moved 0.25 mm (SANISAND) and 0.28 mm (SANISAND-Sf); measured now 0.036 and 0.043 mm.
 #[test]
-#[ignore = "open in issue 15: 0.25 and 0.28 mm against the 0.1 mm bound"]
 fn saturated_sand_slopes_at_equilibrium_stay_still_under_a_null_motion() {
     let semifluid = format!("{}\n{SEMIFLUID}", SANISAND.replace("MODEL", "sanisand-sf"));
     check(&[

@@ -7,7 +7,13 @@
 //! develops a particle-to-particle mode of pore pressure and velocity, which the corrected SPH
 //! sums do not see, from the toe-side edge until a particle runs away (measured: 100 m/s at the
 //! right edge after 6 s of shaking; δ_p = 0.1 still leaves 1 MPa of suction and 0.3 m/s). With
-//! δ_p = 0.3 speeds stay physical and the excess pore pressure below the overburden. The term is
+//! δ_p = 0.3 speeds stay physical and the excess pore pressure below the overburden.
+//!
+//! The slope is saturated above the water table too (`saturated_above_table = true`), as the
+//! issue's user wrote it before the table became the phreatic level (theory.md 2.10): with zero
+//! pore pressure and the stiffness of water there, that is the harder case for the sides. With
+//! the new default its body is dry; the free-field run then reaches 1.05 m/s at the dry crest
+//! corner after 5 s of shaking (measured, against 0.80 m/s saturated). The term is
 //! not on by default because, at the coarse resolutions where this mode grows, it also changes
 //! the liquefied response (docs/verification.md).
 
@@ -38,6 +44,7 @@ name = "clay"
 model = "mcc"
 density = 2000.0
 saturated = true
+saturated_above_table = true
 permeability = 1e-6
 kappa = 0.02
 lambda = 0.13

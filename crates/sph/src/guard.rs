@@ -4,7 +4,7 @@
 //! with garbage. One parallel pass over the real particles, a few comparisons each.
 
 use crate::model::Model;
-use crate::particles::Particles;
+use crate::particles::{Hydraulic, Particles};
 use geosph_core::Vec2;
 use rayon::prelude::*;
 
@@ -23,6 +23,10 @@ pub struct Guards {
     pub min_time_step_ratio: f64,
     /// Bounding box of all particles when the model was built (lower-left, upper-right), m.
     pub model_box: (Vec2, Vec2),
+    /// Largest admissible |excess pore pressure| of a saturated particle as a multiple of its
+    /// total vertical stress at the reference plus the atmospheric pressure (–); 0 switches it
+    /// off. See [`DEFAULT_MAX_PORE_PRESSURE_RATIO`].
+    pub max_pore_pressure_ratio: f64,
 }
 
 /// Default speed limit, m/s.
@@ -31,6 +35,14 @@ pub const DEFAULT_MAX_SPEED: f64 = 100.0;
 pub const DEFAULT_MIN_TIME_STEP_RATIO: f64 = 1e-3;
 /// Default margin beyond the initial bounding box, in model widths and heights (–).
 pub const DEFAULT_DOMAIN_MARGIN: f64 = 1.0;
+/// Default pore-pressure limit (–): |p_w − p_w0| > 10 (σ_v0 + p_atm). Effective stress cannot
+/// carry tension, so an excess pore pressure cannot exceed the total stress by much (the
+/// settling clay of the 2.5 m lateral spread adds up to 2.8 times the initial overburden), and
+/// water cavitates at about −p_atm; ten times the sum is beyond anything physical (the 1.25 m
+/// run reached ±2 to 10 MPa under 7 kPa of overburden).
+pub const DEFAULT_MAX_PORE_PRESSURE_RATIO: f64 = 10.0;
+/// Atmospheric pressure, Pa: the additive floor of the pore-pressure guard.
+pub const ATMOSPHERIC_PRESSURE: f64 = 101_325.0;
 
 /// The thresholds of the guards, the same for a model and its free-field columns (the bounds
 /// follow from each one's own bounding box).
@@ -42,6 +54,8 @@ pub struct GuardThresholds {
     pub domain_margin: f64,
     /// Smallest admissible time step as a fraction of the first one (–).
     pub min_time_step_ratio: f64,
+    /// Largest |excess pore pressure| over (σ_v0 + p_atm) (–); 0 switches the guard off.
+    pub max_pore_pressure_ratio: f64,
 }
 
 impl Default for GuardThresholds {
@@ -50,6 +64,7 @@ impl Default for GuardThresholds {
             max_speed: DEFAULT_MAX_SPEED,
             domain_margin: DEFAULT_DOMAIN_MARGIN,
             min_time_step_ratio: DEFAULT_MIN_TIME_STEP_RATIO,
+            max_pore_pressure_ratio: DEFAULT_MAX_PORE_PRESSURE_RATIO,
         }
     }
 }
@@ -63,6 +78,7 @@ impl Guards {
             bounds_max: max,
             min_time_step_ratio: thresholds.min_time_step_ratio,
             model_box: (min, max),
+            max_pore_pressure_ratio: thresholds.max_pore_pressure_ratio,
         }
         .with_margin(thresholds.domain_margin)
     }
@@ -107,6 +123,8 @@ pub enum Quantity {
     OutOfBounds,
     /// A time step below [`Guards::min_time_step_ratio`] of the first one.
     TimeStep,
+    /// An excess pore pressure beyond [`Guards::max_pore_pressure_ratio`].
+    PorePressure,
 }
 
 /// One offending particle.
@@ -118,7 +136,8 @@ pub struct Offender {
     pub position: Vec2,
     /// Material name.
     pub material: String,
-    /// The offending value (speed in m/s, distance outside the bounds in m, NaN otherwise).
+    /// The offending value (speed in m/s, distance outside the bounds in m, excess pore
+    /// pressure in Pa, NaN otherwise).
     pub value: f64,
 }
 
@@ -151,6 +170,7 @@ impl std::fmt::Display for Violation {
             Quantity::Speed => "runaway velocity".into(),
             Quantity::OutOfBounds => "particles leaving the domain".into(),
             Quantity::TimeStep => "collapsing time step".into(),
+            Quantity::PorePressure => "unphysical pore pressure".into(),
         };
         write!(
             f,
@@ -171,6 +191,7 @@ impl std::fmt::Display for Violation {
             match self.quantity {
                 Quantity::Speed => write!(f, ": speed {:.4e} m/s", o.value)?,
                 Quantity::OutOfBounds => write!(f, ": {:.4e} m outside", o.value)?,
+                Quantity::PorePressure => write!(f, ": excess pore pressure {:.4e} Pa", o.value)?,
                 _ => {}
             }
         }
@@ -184,6 +205,8 @@ enum Finding {
     NonFinite(&'static str),
     Speed(f64),
     OutOfBounds(f64),
+    /// Excess pore pressure, Pa, and how many times the limit it is.
+    PorePressure(f64, f64),
 }
 
 impl Guards {
@@ -224,6 +247,14 @@ impl Guards {
             if out > 0.0 {
                 return Some(Finding::OutOfBounds(out));
             }
+            if g.max_pore_pressure_ratio > 0.0 && p.hydraulic[i] == Hydraulic::Saturated {
+                let excess = p.pore_pressure[i] - p.pore_pressure_ref[i];
+                let total = p.vertical_stress_ref[i] + p.pore_pressure_ref[i];
+                let limit = g.max_pore_pressure_ratio * (total.max(0.0) + ATMOSPHERIC_PRESSURE);
+                if excess.abs() > limit {
+                    return Some(Finding::PorePressure(excess, excess.abs() / limit));
+                }
+            }
             None
         };
         // Cheap first pass: is anything wrong at all?
@@ -251,16 +282,22 @@ impl Guards {
             Finding::NonFinite(_) => 0,
             Finding::Speed(_) => 1,
             Finding::OutOfBounds(_) => 2,
+            Finding::PorePressure(..) => 3,
         };
         let (quantity, limit, worst, count) = if let Some(top) =
             findings.iter().map(|(_, f)| rank(f)).min()
         {
             findings.retain(|(_, f)| rank(f) == top);
             let value = |f: &Finding| match f {
-                Finding::Speed(v) | Finding::OutOfBounds(v) => *v,
+                Finding::Speed(v) | Finding::OutOfBounds(v) | Finding::PorePressure(v, _) => *v,
                 Finding::NonFinite(_) => f64::NAN,
             };
-            findings.sort_by(|a, b| value(&b.1).total_cmp(&value(&a.1)));
+            // Worst first (for the pore pressure: the largest multiple of its limit).
+            let severity = |f: &Finding| match f {
+                Finding::PorePressure(_, r) => *r,
+                other => value(other),
+            };
+            findings.sort_by(|a, b| severity(&b.1).total_cmp(&severity(&a.1)));
             let (quantity, limit) = match findings[0].1 {
                 Finding::NonFinite(q) => (Quantity::NonFinite(q), "NaN or infinite".to_string()),
                 Finding::Speed(_) => (
@@ -272,6 +309,14 @@ impl Guards {
                     format!(
                         "bounds x {:.2} to {:.2} m, y {:.2} to {:.2} m, [guards] domain_margin",
                         g.bounds_min.x, g.bounds_max.x, g.bounds_min.y, g.bounds_max.y
+                    ),
+                ),
+                Finding::PorePressure(..) => (
+                    Quantity::PorePressure,
+                    format!(
+                        "|excess| above {} times the total vertical stress at the start of \
+                         shaking plus the atmospheric pressure, [guards] max_pore_pressure_ratio",
+                        g.max_pore_pressure_ratio
                     ),
                 ),
             };

@@ -409,6 +409,7 @@ fn constitutive_update(
 ) -> Option<(usize, MaterialError, Sym3, Sym3)> {
     let n_real = p.n_real;
     let porosity = &p.porosity;
+    let hydraulic = &p.hydraulic;
     p.stress[..n_real]
         .par_iter_mut()
         .zip(p.model_state[..n_real].par_iter_mut())
@@ -425,7 +426,11 @@ fn constitutive_update(
                 let de = k.strain_rate * dt;
                 *strain += de;
                 *vol *= 1.0 + dt * k.divergence;
-                if let Some(sat) = materials[*mat as usize].saturated {
+                // Saturated particles only: a saturated material is dry above the water table.
+                let saturated = materials[*mat as usize]
+                    .saturated
+                    .filter(|_| hydraulic[i] == Hydraulic::Saturated);
+                if let Some(sat) = saturated {
                     let n = porosity[i];
                     *rho = (1.0 - n) * sat.solid_density + n * water_density;
                     *mass = *rho * *vol;

@@ -24,6 +24,9 @@ pub struct Sample {
     /// Excess pore pressure ratio r_u = excess / σ'_v0 (interpolated excess over interpolated
     /// σ'_v0 of the saturated particles; 0 where there is none).
     pub ru: f64,
+    /// Interpolated initial vertical effective stress σ'_v0 of the saturated particles, Pa
+    /// (0 where there is none): the denominator of `ru`.
+    pub vertical_stress_ref: f64,
     /// Porosity (–).
     pub porosity: f64,
     /// Number of particles that contributed.
@@ -72,7 +75,8 @@ impl Model {
         out.excess_pore_pressure *= inv;
         out.porosity *= inv;
         if sat_w > 0.0 && sv0 > 0.0 {
-            out.ru = out.excess_pore_pressure / (sv0 / sat_w);
+            out.vertical_stress_ref = sv0 / sat_w;
+            out.ru = out.excess_pore_pressure / out.vertical_stress_ref;
         }
         out.particles = count;
         Some(out)

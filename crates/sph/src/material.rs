@@ -30,6 +30,9 @@ pub struct Saturation {
     pub initial_porosity: f64,
     /// Density of the solid grains ρ_s = (ρ_t − n0 ρ_w) / (1 − n0), kg/m³ (eq. 21).
     pub solid_density: f64,
+    /// Whether the material is saturated above the water table too (default false: there it
+    /// is dry, theory.md 2.10).
+    pub above_table: bool,
 }
 
 impl Saturation {
@@ -45,7 +48,16 @@ impl Saturation {
             permeability,
             initial_porosity: n0,
             solid_density: (density - n0 * water_density) / (1.0 - n0),
+            above_table: false,
         }
+    }
+}
+
+impl Saturation {
+    /// Density of the material where it is dry (above the water table): the mixture without
+    /// its pore water, (1 − n0) ρ_s, kg/m³.
+    pub fn dry_density(&self) -> f64 {
+        (1.0 - self.initial_porosity) * self.solid_density
     }
 }
 

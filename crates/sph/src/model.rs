@@ -214,8 +214,9 @@ fn initialise_k0(particles: &mut Particles, lat: &Lattice, materials: &[Material
                 continue;
             };
             let mat = &materials[m as usize];
-            let weight = mat.density * g * dx;
             let p = index[j * lat.nx + i];
+            // The particle's own density: a saturated material is dry above the water table.
+            let weight = particles.density[p] * g * dx;
             // Effective vertical stress: total overburden minus the particle's pore pressure.
             let sv = above + 0.5 * weight - particles.pore_pressure[p];
             above += weight;
@@ -279,9 +280,16 @@ impl Model {
         for i in 0..particles.n_real {
             let mat = &spec.materials[particles.material[i] as usize];
             if let (Some(sat), Some(w)) = (mat.saturated, settings.water) {
-                particles.hydraulic[i] = Hydraulic::Saturated;
                 particles.porosity[i] = sat.initial_porosity;
-                particles.pore_pressure[i] = w.hydrostatic(particles.position[i].y);
+                if sat.above_table || particles.position[i].y <= w.table {
+                    particles.hydraulic[i] = Hydraulic::Saturated;
+                    particles.pore_pressure[i] = w.hydrostatic(particles.position[i].y);
+                } else {
+                    // Above the water table the soil is dry (theory.md 2.10): its skeleton
+                    // without pore water, no pore pressure, no water stiffness.
+                    particles.density[i] = sat.dry_density();
+                    particles.mass[i] = particles.density[i] * particles.volume[i];
+                }
             }
         }
         if spec.initial_stress == InitialStress::K0 {

@@ -90,12 +90,17 @@ impl SaturatedColumn {
             }),
             density: self.density,
             k0: nu / (1.0 - nu),
-            saturated: Some(Saturation::from_mixture(
-                self.permeability,
-                self.density,
-                self.void_ratio,
-                water.density,
-            )),
+            // Saturated throughout: without gravity the table sits at the base (no
+            // hydrostatic pressure), and the column must not turn dry above it.
+            saturated: Some(Saturation {
+                above_table: true,
+                ..Saturation::from_mixture(
+                    self.permeability,
+                    self.density,
+                    self.void_ratio,
+                    water.density,
+                )
+            }),
         };
         let settings = Settings {
             water: Some(water),

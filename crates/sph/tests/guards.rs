@@ -100,6 +100,32 @@ fn each_guard_trips_on_its_fault_and_names_the_particle() {
     assert_eq!(v.quantity, Quantity::NonFinite("pore pressure"));
     assert_eq!(v.worst[0].id, id);
 
+    // An excess pore pressure of 12 times (σ_v0 + p_atm) in a saturated particle whose
+    // reference state is 20 kPa effective and 10 kPa of water; 9 times passes.
+    let (v, id) = tripped(|s| {
+        let p = &mut s.model_mut().particles;
+        p.hydraulic[17] = geosph_sph::particles::Hydraulic::Saturated;
+        p.vertical_stress_ref[17] = 20e3;
+        p.pore_pressure_ref[17] = 10e3;
+        p.pore_pressure[17] = 10e3 - 12.0 * (30e3 + geosph_sph::guard::ATMOSPHERIC_PRESSURE);
+    });
+    assert_eq!(v.quantity, Quantity::PorePressure);
+    assert_eq!((v.count, v.worst[0].id), (1, id));
+    assert!(v.to_string().contains("unphysical pore pressure"), "{v}");
+    assert!(v.to_string().contains("max_pore_pressure_ratio"), "{v}");
+    let mut sim = Simulation::build(block()).unwrap();
+    let stages = shaking(1.0);
+    let mut progress = RunProgress::default();
+    sim.run_step(&stages, &mut progress, &mut NoObserver)
+        .unwrap();
+    let p = &mut sim.model_mut().particles;
+    p.hydraulic[17] = geosph_sph::particles::Hydraulic::Saturated;
+    p.vertical_stress_ref[17] = 20e3;
+    p.pore_pressure_ref[17] = 10e3;
+    p.pore_pressure[17] = 10e3 + 9.0 * (30e3 + geosph_sph::guard::ATMOSPHERIC_PRESSURE);
+    sim.check_guards(1e-4)
+        .expect("9 times the limit's base passes");
+
     // A collapsed time step: a millionth of the first one.
     let mut sim = Simulation::build(block()).unwrap();
     let stages = shaking(1.0);

@@ -53,12 +53,32 @@ pub fn describe_model(plan: &Plan, sim: &Simulation) -> Vec<String> {
         plan.model.lattice.spacing,
         plan.model.smoothing_length()
     )];
-    for (m, c) in model.materials().iter().zip(model.particles_per_material()) {
+    let p = &model.particles;
+    for (k, (m, c)) in model
+        .materials()
+        .iter()
+        .zip(model.particles_per_material())
+        .enumerate()
+    {
+        // A saturated material is dry above the water table unless it says otherwise: say how
+        // much of it lies above (theory.md 2.10).
+        let table = model.settings().water.map_or(f64::INFINITY, |w| w.table);
+        let water = m.saturated.map(|sat| {
+            let above = (0..n_real)
+                .filter(|&i| p.material[i] as usize == k && p.position[i].y > table)
+                .count();
+            if sat.above_table {
+                format!(", saturated; {above} above the water table (saturated_above_table)")
+            } else {
+                format!(", saturated below the water table; {above} dry above it")
+            }
+        });
         lines.push(format!(
-            "  {:<20} {:>9} particles ({})",
+            "  {:<20} {:>9} particles ({}{})",
             m.name,
             c,
-            m.model.name()
+            m.model.name(),
+            water.unwrap_or_default()
         ));
     }
     if let Some((m, _)) = &plan.model.base_motion {

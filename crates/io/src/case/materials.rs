@@ -35,6 +35,8 @@ pub struct CommonKeys<'a> {
     pub saturated: bool,
     /// Hydraulic conductivity k_w, m/s.
     pub permeability: Option<f64>,
+    /// Saturated above the water table too.
+    pub saturated_above_table: bool,
     /// Initial void ratio e0 (–).
     pub void_ratio: Option<f64>,
     /// At-rest ratio K0 (–).
@@ -52,6 +54,7 @@ impl MaterialSpec {
                     density: $m.density,
                     saturated: $m.saturated,
                     permeability: $m.permeability,
+                    saturated_above_table: $m.saturated_above_table,
                     void_ratio: $e0,
                     k0: $m.k0,
                 }
@@ -112,6 +115,10 @@ pub struct LinearElasticSpec {
     pub saturated: bool,
     /// Hydraulic conductivity k_w, m/s (required when saturated).
     pub permeability: Option<f64>,
+    /// A saturated material stays saturated above the water table too (default false: it is
+    /// dry there, theory.md 2.10).
+    #[serde(default)]
+    pub saturated_above_table: bool,
     /// Young's modulus E, Pa.
     pub young_modulus: f64,
     /// Poisson's ratio ν, in (−1, 0.5).
@@ -136,6 +143,10 @@ pub struct MccSpec {
     pub saturated: bool,
     /// Hydraulic conductivity k_w, m/s (required when saturated).
     pub permeability: Option<f64>,
+    /// A saturated material stays saturated above the water table too (default false: it is
+    /// dry there, theory.md 2.10).
+    #[serde(default)]
+    pub saturated_above_table: bool,
     /// Swelling index κ (–).
     pub kappa: f64,
     /// Compression index λ (–), > κ.
@@ -174,6 +185,10 @@ pub struct SanisandSpec {
     pub saturated: bool,
     /// Hydraulic conductivity k_w, m/s (required when saturated).
     pub permeability: Option<f64>,
+    /// A saturated material stays saturated above the water table too (default false: it is
+    /// dry there, theory.md 2.10).
+    #[serde(default)]
+    pub saturated_above_table: bool,
     /// Elastic shear constant G0 (–).
     #[serde(rename = "G0")]
     pub g0: f64,

@@ -67,6 +67,10 @@ pub struct GuardsSpec {
     /// Smallest admissible time step as a fraction of the first one (default 1e-3).
     #[serde(default = "default_min_time_step_ratio")]
     pub min_time_step_ratio: f64,
+    /// Largest |excess pore pressure| as a multiple of the total vertical stress at the start
+    /// of shaking plus the atmospheric pressure (default 10; 0 switches it off).
+    #[serde(default = "default_max_pore_pressure_ratio")]
+    pub max_pore_pressure_ratio: f64,
 }
 
 fn default_max_speed() -> f64 {
@@ -78,6 +82,9 @@ fn default_domain_margin() -> f64 {
 fn default_min_time_step_ratio() -> f64 {
     geosph_sph::guard::DEFAULT_MIN_TIME_STEP_RATIO
 }
+fn default_max_pore_pressure_ratio() -> f64 {
+    geosph_sph::guard::DEFAULT_MAX_PORE_PRESSURE_RATIO
+}
 
 impl Default for GuardsSpec {
     fn default() -> Self {
@@ -85,6 +92,7 @@ impl Default for GuardsSpec {
             max_speed: default_max_speed(),
             domain_margin: default_domain_margin(),
             min_time_step_ratio: default_min_time_step_ratio(),
+            max_pore_pressure_ratio: default_max_pore_pressure_ratio(),
         }
     }
 }

@@ -85,8 +85,17 @@ fn material(
                 ),
             ));
         }
-        Some(sat)
+        Some(Saturation {
+            above_table: spec.common().saturated_above_table,
+            ..sat
+        })
     } else {
+        if spec.common().saturated_above_table {
+            return Err(ctx.err(
+                table.clone().key("saturated_above_table"),
+                "`saturated_above_table` is only used by a saturated material (set `saturated = true`)",
+            ));
+        }
         if permeability.is_some() {
             return Err(ctx.err(
                 table.clone().key("permeability"),

@@ -244,6 +244,8 @@ fn guards(ctx: &Ctx<'_>, g: &GuardsSpec) -> Result<GuardThresholds, InputError> 
             1.0,
             "the fraction of the first time step",
         )?,
+        max_pore_pressure_ratio: ctx
+            .non_negative(gk("max_pore_pressure_ratio"), g.max_pore_pressure_ratio)?,
     };
     Ok(guards)
 }
