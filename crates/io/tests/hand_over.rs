@@ -84,24 +84,14 @@ nu = 0.3
 void_ratio = 0.7
 ocr = 4.0"#;
 
-const SANISAND: &str = r#"model = "MODEL"
-density = 2070.0
-G0 = 125.0
-nu = 0.05
-M = 1.25
-c = 0.712
-lambda_c = 0.019
-e_c_ref = 0.934
-xi = 0.7
-m = 0.01
-h0 = 7.05
-c_h = 0.968
-n_b = 1.1
-A0 = 0.704
-n_d = 3.5
-z_max = 30.0
-c_z = 3000.0
-void_ratio = 0.81"#;
+const SANISAND: &str = "model = \"MODEL\"\ndensity = 2070.0\nSEED_SAND";
+
+/// The seed sand with `model`.
+fn sand(model: &str) -> String {
+    SANISAND
+        .replace("MODEL", model)
+        .replace("SEED_SAND", geosph_testdata::SEED_SAND)
+}
 
 const SEMIFLUID: &str = "x = 20.0\nc_l = 600.0\np_th = 25e3";
 
@@ -171,7 +161,7 @@ fn check(cases: &[(&str, &str, bool)]) {
 
 #[test]
 fn slopes_at_equilibrium_stay_still_under_a_null_motion() {
-    let sanisand = SANISAND.replace("MODEL", "sanisand");
+    let sanisand = sand("sanisand");
     // Measured: 0.041, 0.049 and 0.039 mm.
     check(&[
         ("MCC, dry", MCC, false),
@@ -185,13 +175,9 @@ fn slopes_at_equilibrium_stay_still_under_a_null_motion() {
 /// moved 0.25 mm (SANISAND) and 0.28 mm (SANISAND-Sf); measured now 0.036 and 0.043 mm.
 #[test]
 fn saturated_sand_slopes_at_equilibrium_stay_still_under_a_null_motion() {
-    let semifluid = format!("{}\n{SEMIFLUID}", SANISAND.replace("MODEL", "sanisand-sf"));
+    let semifluid = format!("{}\n{SEMIFLUID}", sand("sanisand-sf"));
     check(&[
-        (
-            "SANISAND, saturated",
-            &SANISAND.replace("MODEL", "sanisand"),
-            true,
-        ),
+        ("SANISAND, saturated", &sand("sanisand"), true),
         ("SANISAND-Sf, saturated", &semifluid, true),
     ]);
 }
@@ -200,7 +186,7 @@ fn saturated_sand_slopes_at_equilibrium_stay_still_under_a_null_motion() {
 fn without_the_re_equilibration_a_sand_slope_starts_by_flowing() {
     // The test above must be able to fail: the same dry SANISAND slope without the
     // re-equilibration relaxes at the start of the shaking.
-    let u = run(&SANISAND.replace("MODEL", "sanisand"), false, false);
+    let u = run(&sand("sanisand"), false, false);
     println!("SANISAND, dry, without re-equilibration: {:.4} mm", 1e3 * u);
     assert!(u > 1e-3, "{u:e} m");
 }

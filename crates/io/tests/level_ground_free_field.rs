@@ -41,22 +41,7 @@ model = "sanisand-sf"
 density = 2070.0
 saturated = true
 permeability = 1e-4
-G0 = 125.0
-nu = 0.05
-M = 1.25
-c = 0.712
-lambda_c = 0.019
-e_c_ref = 0.934
-xi = 0.7
-m = 0.01
-h0 = 7.05
-c_h = 0.968
-n_b = 1.1
-A0 = 0.704
-n_d = 3.5
-z_max = 30.0
-c_z = 3000.0
-void_ratio = 0.81
+SEED_SAND
 x = 20.0
 c_l = 600.0
 p_th = 25e3
@@ -183,7 +168,8 @@ fn run(site: &Site, sides: &str, shake: f64, folder: &Path) -> LevelGround {
         .replace("TABLE", &format!("{:.1}", site.table))
         .replace("ROCK", &format!("{:.1}", site.rock))
         .replace("DX", &format!("{:.2}", site.dx))
-        .replace("RECORD", site.record);
+        .replace("RECORD", site.record)
+        .replace("SEED_SAND", geosph_testdata::SEED_SAND);
     let plan =
         geosph_io::plan::from_text(&text, &folder.join("level.toml"), folder, "level").unwrap();
     let mut sim = Simulation::build(plan.model.clone()).unwrap();

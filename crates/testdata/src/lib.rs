@@ -1,9 +1,29 @@
 //! Where geosph's test suites find the real ground-motion records. The records are not part of
 //! the project (users download them from PEER): tests read them from `GEOSPH_MOTION_PATH`, or
 //! from the shared folder beside this checkout, and skip with a message when neither exists.
-//! A dev-dependency only; nothing here ships in the program.
+//! It also holds the parameter sets that several suites' case files share. A dev-dependency
+//! only; nothing here ships in the program.
 
 use std::path::PathBuf;
+
+/// The seed's SANISAND parameters (Toyoura sand at e0 = 0.81, theory.md 9.3) as `[[material]]`
+/// lines, for the case files of the test suites (the model, name and density go around them).
+pub const SEED_SAND: &str = "G0 = 125.0
+nu = 0.05
+M = 1.25
+c = 0.712
+lambda_c = 0.019
+e_c_ref = 0.934
+xi = 0.7
+m = 0.01
+h0 = 7.05
+c_h = 0.968
+n_b = 1.1
+A0 = 0.704
+n_d = 3.5
+z_max = 30.0
+c_z = 3000.0
+void_ratio = 0.81";
 
 /// The environment variable of the records' search path (also the program's).
 pub const MOTION_PATH_VAR: &str = "GEOSPH_MOTION_PATH";
