@@ -709,8 +709,8 @@ fn random_walk_with_random_parameters_is_safe() {
 /// starts on the surface and an overconsolidated one inside it, and an elastic increment that
 /// leaves the stress where it is changes nothing. With p_c = OCR · p instead, an OCR of 1 put
 /// every such point outside the surface, and the first update of the shaking stage moved it
-/// (the hand-over of issue 15: 2.9 mm at the crest of a dry OCR-4 slope whose crest points had
-/// q/p up to 1.8 > √3 M).
+/// (the hand-over of issue 15: 2.9 mm just below the crest, 0.37 mm at the crest point, of a
+/// dry OCR-4 slope whose crest points had q/p up to 1.8 > √3 M).
 #[test]
 fn the_state_at_rest_starts_on_or_inside_the_yield_surface() {
     for (k0, ocr) in [(0.58, 1.0), (0.58, 4.0), (0.3, 1.0), (0.2, 4.0)] {

@@ -356,21 +356,14 @@ fn a_failed_update_leaves_the_point_unchanged() {
     assert_eq!(state, st0);
 }
 
-/// Regression: the SANISAND-Sf point that stopped the liquefaction slope at 1.25 m after 44 s
-/// of shaking (a liquefied sand particle at the drained surface beyond the toe, p' at the
-/// floor p_min = 10.13 Pa, e = 1.20, l = 0.69), replayed exactly from the run's
-/// `failed_update.txt`. Its Euler predictor dipped below the p floor, the error test compared
-/// rates across the cut-off and rejected every substep longer than about 8e-4 of the increment:
-/// 10,253 substeps, over the limit of 10,000. With the corrector taken at the floored
-/// predictor it takes a handful of substeps, and the result agrees with the increment split
-/// into 1,000 parts to within the substep tolerance (STOL = 1e-4 of max(|σ|, 500 Pa)).
-#[test]
-fn liquefied_point_at_the_pressure_floor_integrates_in_few_substeps() {
+/// The SANISAND-Sf sand of the lateral-spread case (seed 4, `cases/liquefaction_slope.toml`),
+/// whose points the regressions below replay.
+fn lateral_spread_sand() -> Sanisand {
     use geosph_materials::SemifluidParams;
     let mut params = SanisandParams::toyoura(0.81);
     params.z_max = 30.0;
     params.c_z = 3000.0;
-    let mut model = Sanisand {
+    Sanisand {
         params,
         sf: Some(SemifluidParams {
             x: 20.0,
@@ -381,7 +374,20 @@ fn liquefied_point_at_the_pressure_floor_integrates_in_few_substeps() {
             c_r: 0.0,
             normalise: false,
         }),
-    };
+    }
+}
+
+/// Regression: the SANISAND-Sf point that stopped the liquefaction slope at 1.25 m after 44 s
+/// of shaking (a liquefied sand particle at the drained surface beyond the toe, p' at the
+/// floor p_min = 10.13 Pa, e = 1.20, l = 0.69), replayed exactly from the run's
+/// `failed_update.txt`. Its Euler predictor dipped below the p floor, the error test compared
+/// rates across the cut-off and rejected every substep longer than about 8e-4 of the increment:
+/// 10,253 substeps, over the limit of 10,000. With the corrector taken at the floored
+/// predictor it takes a handful of substeps, and the result agrees with the increment split
+/// into 1,000 parts to within the substep tolerance (STOL = 1e-4 of max(|σ|, 500 Pa)).
+#[test]
+fn liquefied_point_at_the_pressure_floor_integrates_in_few_substeps() {
+    let mut model = lateral_spread_sand();
     let stress = Sym3::new(
         439.2002951499976,
         -237.8297596622515,
@@ -443,22 +449,7 @@ fn liquefied_point_at_the_pressure_floor_integrates_in_few_substeps() {
 /// split into 10,000 parts.
 #[test]
 fn liquefied_point_under_a_large_shear_increment_integrates_in_sub_increments() {
-    use geosph_materials::SemifluidParams;
-    let mut params = SanisandParams::toyoura(0.81);
-    params.z_max = 30.0;
-    params.c_z = 3000.0;
-    let mut model = Sanisand {
-        params,
-        sf: Some(SemifluidParams {
-            x: 20.0,
-            c_l: 600.0,
-            p_th: 25e3,
-            f_l: 0.01,
-            n_l: 8.0,
-            c_r: 0.0,
-            normalise: false,
-        }),
-    };
+    let mut model = lateral_spread_sand();
     let stress = Sym3::new(
         599.5199092056941,
         -128.74646308128519,
