@@ -184,6 +184,18 @@ impl Model {
             );
         }
         lap(&mut t, &mut self.work.timings.stress_prep);
+        if mode.stabilisation.velocity_diffusion > 0.0 {
+            // The diffusion's bracket needs the gradient of v^n at x^n (theory.md 3.3).
+            self.work.momentum.velocity_gradient.resize(n_real, None);
+            crate::operators::real_velocity_gradient(
+                &self.work.pairs,
+                &self.particles.position,
+                &self.particles.volume,
+                &self.work.correction,
+                &self.particles.velocity,
+                &mut self.work.momentum.velocity_gradient,
+            );
+        }
         crate::momentum::accelerations(
             &mut self.particles,
             &self.work.momentum,

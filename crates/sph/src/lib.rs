@@ -14,6 +14,7 @@
 //! its own entries) run with rayon, so results are bitwise identical whatever the thread count.
 
 pub mod boundary;
+pub mod checkerboard;
 pub mod error;
 pub mod free_field_column;
 pub mod guard;

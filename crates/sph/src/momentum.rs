@@ -15,6 +15,14 @@
 //! path: every pair term is added inside it). A new pair term adds its per-particle input to
 //! the scratch and [`prepare`], its pair contribution to the loop, and its coefficient to
 //! [`StabilisationParams`].
+//!
+//! The velocity diffusion of theory.md 3.3 (coefficient δ_v) is one more pair term,
+//! `δ_v h Σ_j V_j (ρ̄_ij/ρ_i) c̄_ij [2(v_j − v_i) − (G_i + G_j) x_ji] F_ij`, with `G` the
+//! corrected gradient of the integer-time velocity and `F_ij = x_ji·∇_iW_ij/|x_ji|²`: the
+//! bracket vanishes for a linear velocity field, so rigid motion, uniform strain rates and long
+//! waves are left almost alone (the residual is a fourth derivative, `O((k Δx)^4)`), while the
+//! particle-to-particle mode, to which `G` is blind, is damped at the full rate of a viscous
+//! Laplacian. The pair force is antisymmetric: linear momentum is conserved.
 
 use crate::kernel::CubicSpline;
 use crate::material::Material;
@@ -40,6 +48,9 @@ pub(crate) struct MomentumScratch {
     pub(crate) artificial_stress_active: Vec<bool>,
     /// Skeleton P-wave speed, m/s (also the CFL speed of dry particles).
     pub(crate) sound_speed: Vec<f64>,
+    /// Corrected gradient of the integer-time velocity at `x^n` of the real particles away
+    /// from the boundaries (filled only when the velocity is diffused, theory.md 3.3), 1/s.
+    pub(crate) velocity_gradient: Vec<Option<Mat2>>,
 }
 
 impl MomentumScratch {
@@ -50,6 +61,7 @@ impl MomentumScratch {
             artificial_stress: vec![PlaneTensor::default(); n],
             artificial_stress_active: vec![false; n],
             sound_speed: vec![0.0; n],
+            velocity_gradient: Vec::new(),
         }
     }
 
@@ -65,6 +77,7 @@ impl MomentumScratch {
             + c(&self.artificial_stress)
             + c(&self.artificial_stress_active)
             + c(&self.sound_speed)
+            + c(&self.velocity_gradient)
     }
 }
 
@@ -116,6 +129,7 @@ pub(crate) fn accelerations(
 ) {
     let n_real = p.n_real;
     let inputs = MomentumInputs {
+        velocity_gradient: &scratch.velocity_gradient,
         pairs,
         position: &p.position,
         kernel,
@@ -170,6 +184,9 @@ struct MomentumInputs<'a> {
     damping: f64,
     /// External forces per unit thickness (surface loads), N/m.
     external_force: &'a [Vec2],
+    /// Corrected gradient of the integer-time velocity of the real particles away from the
+    /// boundaries (read only when the velocity diffusion is on), 1/s.
+    velocity_gradient: &'a [Option<Mat2>],
 }
 
 /// `σ L` for the in-plane block of `sigma`: precomputed once per particle so that each pair
@@ -191,6 +208,8 @@ fn stress_times_correction(sigma: &Sym3, l: &Mat2) -> Mat2 {
 fn pair_sums(inp: &MomentumInputs<'_>, out: &mut [Vec2]) {
     let use_as = inp.stabilisation.artificial_stress != 0.0;
     let viscosity = Viscosity::new(&inp.stabilisation, inp.h);
+    let diffusion = inp.stabilisation.velocity_diffusion * inp.h;
+    let diffuse = diffusion > 0.0;
     out.par_iter_mut()
         .with_min_len(crate::PAR_MIN_LEN)
         .enumerate()
@@ -203,6 +222,13 @@ fn pair_sums(inp: &MomentumInputs<'_>, out: &mut [Vec2]) {
             let vi = inp.velocity[i];
             let mut stress_part = Vec2::ZERO;
             let mut stab_part = Vec2::ZERO;
+            let mut diffusion_part = Vec2::ZERO;
+            // Only between particles away from the boundaries (operators::real_velocity_gradient).
+            let gi = if diffuse {
+                inp.velocity_gradient[i]
+            } else {
+                None
+            };
             for p in inp.pairs.of(i, inp.position) {
                 let j = p.j as usize;
                 let vj = inp.volume[j];
@@ -227,8 +253,18 @@ fn pair_sums(inp: &MomentumInputs<'_>, out: &mut [Vec2]) {
                     c += ri.sum_times(&rj, g) * f;
                 }
                 stab_part += c * (vj * rho_j);
+                if let (Some(gi), Some(Some(gj))) = (gi, inp.velocity_gradient.get(j)) {
+                    let xji = -p.xij;
+                    let bracket = (inp.velocity[j] - vi) * 2.0 - gi.mul_vec(xji) - gj.mul_vec(xji);
+                    let weight = vj * 0.5 * (rho_i + rho_j) * 0.5 * (ci + inp.sound_speed[j]);
+                    diffusion_part += bracket * (-p.factor * weight);
+                }
             }
             let load = inp.external_force[i] * (1.0 / (rho_i * inp.volume[i]));
-            *a = stress_part * (1.0 / rho_i) + stab_part + inp.gravity - vi * inp.damping + load;
+            *a = (stress_part + diffusion_part * diffusion) * (1.0 / rho_i)
+                + stab_part
+                + inp.gravity
+                - vi * inp.damping
+                + load;
         });
 }

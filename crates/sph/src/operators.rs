@@ -154,6 +154,60 @@ pub(crate) fn velocity_gradient(
         });
 }
 
+/// The corrected gradient of the velocity of each real particle whose support holds no
+/// boundary particle, `(∇v)^{αβ} = Σ_j V_j (v_j − v_i)^α (L_i ∇_i W_ij)^β` (eq. 10), as a matrix
+/// `m[α][β]`; `None` next to a boundary (or where the correction cannot be inverted): the input
+/// and the extent of the velocity diffusion of theory.md 3.3. Boundary particles carry the
+/// velocity their condition prescribes (a mirror, the free field), not a continuation of the
+/// field, and the response next to a boundary is not smooth on the particle scale (the
+/// compliant base transmits through the first rows), so the diffusion stays away from them:
+/// measured on the V1 column, diffusing there takes 4–7 % off the first resonance peak.
+pub(crate) fn real_velocity_gradient(
+    pairs: &PairList,
+    positions: &[Vec2],
+    volume: &[f64],
+    correction: &[Mat2],
+    velocity: &[Vec2],
+    out: &mut [Option<Mat2>],
+) {
+    let n_real = out.len();
+    out.par_iter_mut()
+        .with_min_len(crate::PAR_MIN_LEN)
+        .enumerate()
+        .for_each(|(i, out)| {
+            let vi = velocity[i];
+            let mut g = Mat2::ZERO;
+            for p in pairs.of(i, positions) {
+                let j = p.j as usize;
+                if j >= n_real {
+                    *out = None;
+                    return;
+                }
+                g.add_outer(velocity[j] - vi, p.grad, volume[j]);
+            }
+            // ∇v = G Lᵀ: (∇v)^{αβ} = G^{αγ} L^{βγ}. A fallback L = I (a sparse or one-sided
+            // neighbourhood, theory.md 1.5) is not exact for a linear field: no diffusion.
+            let l = &correction[i];
+            if *l == Mat2::IDENTITY {
+                *out = None;
+                return;
+            }
+            let (l, gm) = (&l.m, &g.m);
+            *out = Some(Mat2 {
+                m: [
+                    [
+                        gm[0][0] * l[0][0] + gm[0][1] * l[0][1],
+                        gm[0][0] * l[1][0] + gm[0][1] * l[1][1],
+                    ],
+                    [
+                        gm[1][0] * l[0][0] + gm[1][1] * l[0][1],
+                        gm[1][0] * l[1][0] + gm[1][1] * l[1][1],
+                    ],
+                ],
+            });
+        });
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -16,6 +16,9 @@ pub struct StabilisationParams {
     /// Coefficient δ_p of the diffusion of the pore pressure (theory.md eq. 26, –); 0 switches
     /// the term off.
     pub pore_pressure_diffusion: f64,
+    /// Coefficient δ_v of the diffusion of the velocity (theory.md 3.3, eq. 26 applied to v,
+    /// –): damps the particle-to-particle mode; 0 switches the term off.
+    pub velocity_diffusion: f64,
 }
 
 impl Default for StabilisationParams {
@@ -25,6 +28,7 @@ impl Default for StabilisationParams {
             beta: 0.0,
             artificial_stress: 0.3,
             pore_pressure_diffusion: 0.0,
+            velocity_diffusion: 0.0,
         }
     }
 }
@@ -209,6 +213,7 @@ mod tests {
             beta: 0.7,
             artificial_stress: 0.0,
             pore_pressure_diffusion: 0.0,
+            velocity_diffusion: 0.0,
         };
         let (v, x, h) = (Vec2::new(-3.0, 1.0), Vec2::new(0.4, -0.3), 0.6);
         let phi = h * v.dot(x) / (x.norm2() + 0.01 * h * h);

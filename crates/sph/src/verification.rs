@@ -432,6 +432,180 @@ pub fn site_response(
     })
 }
 
+/// A periodic linear-elastic column on a compliant base (theory.md V1): `rows` × 4 particles
+/// of spacing `dx` (m), shear-wave speed `vs` (m/s), ν = 0.3, density `rho` (kg/m³), over a
+/// half-space of density `rho_r` and shear-wave speed `vr` (ν = 0.25), no gravity.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SiteColumn {
+    /// Particle rows.
+    pub rows: usize,
+    /// Particle spacing, m.
+    pub dx: f64,
+    /// Shear-wave speed of the layer, m/s.
+    pub vs: f64,
+    /// Density of the layer, kg/m³.
+    pub rho: f64,
+    /// Shear-wave speed of the half-space, m/s.
+    pub vr: f64,
+    /// Density of the half-space, kg/m³.
+    pub rho_r: f64,
+    /// Stabilisation of the shaking stage.
+    pub stabilisation: StabilisationParams,
+}
+
+/// The response of a [`SiteColumn`] to an input motion.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SiteHistory {
+    /// Sampling interval of the histories, s.
+    pub interval: f64,
+    /// Horizontal velocity at the surface, m/s.
+    pub surface: Vec<f64>,
+    /// The surface velocity of the analytic solution (the outcrop motion `2 v_in` through the
+    /// transfer function of eq. 69 with its phase), m/s.
+    pub analytic: Vec<f64>,
+    /// Alternating and total energy of the horizontal velocity, summed over the samples.
+    pub velocity_checkerboard: crate::checkerboard::AlternatingEnergy,
+    /// Alternating and total energy of the shear stress σ_xy, summed over the samples.
+    pub shear_stress_checkerboard: crate::checkerboard::AlternatingEnergy,
+}
+
+impl SiteHistory {
+    /// The rms difference between the surface velocity and the analytic one over the whole
+    /// history, over the rms of the analytic one.
+    pub fn relative_rms_error(&self) -> f64 {
+        let (mut d, mut a) = (0.0, 0.0);
+        for (s, e) in self.surface.iter().zip(&self.analytic) {
+            d += (s - e) * (s - e);
+            a += e * e;
+        }
+        (d / a).sqrt()
+    }
+}
+
+impl SiteColumn {
+    /// Height of the layer, m.
+    pub fn height(&self) -> f64 {
+        self.rows as f64 * self.dx
+    }
+
+    /// Impedance ratio α_z = ρ Vs / (ρ_r V_r).
+    pub fn impedance_ratio(&self) -> f64 {
+        self.rho * self.vs / (self.rho_r * self.vr)
+    }
+
+    /// Runs `motion` (the incident velocity at the base, horizontal) for `duration` seconds and
+    /// samples the surface velocity and the checkerboard content every `interval` seconds.
+    pub fn respond(
+        &self,
+        motion: geosph_motion::Motion,
+        duration: f64,
+        interval: f64,
+    ) -> Result<SiteHistory, SimulationError> {
+        use crate::boundary::compliant_base::HalfSpace;
+        use geosph_motion::{Component, VelocityHistory};
+        let vp_r = self.vr * (2.0 * (1.0 - 0.25) / (1.0 - 2.0 * 0.25f64)).sqrt();
+        let mut spec = elastic_periodic_column("layer", self.dx, self.rows, self.rho, self.vs, 0.3);
+        spec.base_motion = Some((motion.clone(), Component::Horizontal));
+        spec.sides.base.seismic = SeismicSide::Compliant(HalfSpace {
+            density: self.rho_r,
+            s_wave_speed: self.vr,
+            p_wave_speed: vp_r,
+        });
+        let mut sim = Simulation::build(spec)?;
+        let stencils = crate::checkerboard::LatticeStencils::new(&sim.model().particles, self.dx);
+        let mut rec = HistoryRecorder {
+            point: Vec2::new(2.0 * self.dx, self.height()),
+            interval,
+            next: 0.0,
+            stencils,
+            history: SiteHistory {
+                interval,
+                surface: Vec::new(),
+                analytic: Vec::new(),
+                velocity_checkerboard: Default::default(),
+                shear_stress_checkerboard: Default::default(),
+            },
+        };
+        let stages = [Stage {
+            name: "site response".into(),
+            kind: StageKind::Dynamic { damping: 0.0 },
+            duration,
+            stabilisation: self.stabilisation,
+        }];
+        sim.run(&stages, &mut rec)?;
+        let mut history = rec.history;
+        let outcrop: Vec<f64> = (0..history.surface.len())
+            .map(|k| 2.0 * motion.velocity(k as f64 * interval))
+            .collect();
+        history.analytic = layer_response(
+            &outcrop,
+            interval,
+            self.height(),
+            self.vs,
+            self.impedance_ratio(),
+        );
+        Ok(history)
+    }
+}
+
+/// The surface velocity of a uniform undamped elastic layer (height `h`, shear-wave speed
+/// `vs`, impedance ratio `alpha_z`) on an elastic half-space whose outcrop moves with
+/// `outcrop` (sampled at `dt`): the outcrop spectrum times the complex transfer function
+/// `1 / (cos kH + i α_z sin kH)`, `k = ω / vs` (the modulus of eq. 69), zero-padded eightfold
+/// so that the response has decayed before it wraps around.
+pub fn layer_response(outcrop: &[f64], dt: f64, h: f64, vs: f64, alpha_z: f64) -> Vec<f64> {
+    use rustfft::FftPlanner;
+    use rustfft::num_complex::Complex;
+    let n = (8 * outcrop.len()).next_power_of_two();
+    let mut x: Vec<Complex<f64>> = (0..n)
+        .map(|k| Complex::new(outcrop.get(k).copied().unwrap_or(0.0), 0.0))
+        .collect();
+    let mut planner = FftPlanner::new();
+    planner.plan_fft_forward(n).process(&mut x);
+    for (k, xk) in x.iter_mut().enumerate() {
+        // Frequency of bin k (negative above n/2); the transfer function of a real system is
+        // conjugate-symmetric.
+        let f = if k <= n / 2 {
+            k as f64
+        } else {
+            k as f64 - n as f64
+        } / (n as f64 * dt);
+        let kh = 2.0 * PI * f / vs * h;
+        *xk /= Complex::new(kh.cos(), alpha_z * kh.sin());
+    }
+    planner.plan_fft_inverse(n).process(&mut x);
+    x[..outcrop.len()].iter().map(|c| c.re / n as f64).collect()
+}
+
+/// Records the surface velocity and the checkerboard content of a [`SiteColumn`].
+struct HistoryRecorder {
+    point: Vec2,
+    interval: f64,
+    next: f64,
+    stencils: crate::checkerboard::LatticeStencils,
+    history: SiteHistory,
+}
+
+impl Observer for HistoryRecorder {
+    fn observe(&mut self, view: &StepView<'_>) -> Result<(), ObserverError> {
+        while view.stage_time + 0.5 * view.dt >= self.next {
+            let p = &view.model.particles;
+            let s = view
+                .model
+                .sample(self.point)
+                .ok_or("surface point outside the model")?;
+            self.history.surface.push(s.velocity.x);
+            let h = &mut self.history;
+            h.velocity_checkerboard
+                .add(self.stencils.energy(p, |i| p.velocity[i].x));
+            h.shear_stress_checkerboard
+                .add(self.stencils.energy(p, |i| p.stress[i].xy));
+            self.next += self.interval;
+        }
+        Ok(())
+    }
+}
+
 /// Kinetic plus elastic energy of the real particles at every step (per unit thickness).
 struct EnergyRecorder(Vec<(f64, f64)>);
 
@@ -459,6 +633,26 @@ pub fn pulse_energy(
     component: geosph_motion::Component,
     duration: f64,
 ) -> Result<Vec<(f64, f64)>, SimulationError> {
+    pulse_energy_with(
+        rows,
+        compliant,
+        component,
+        duration,
+        StabilisationParams {
+            artificial_stress: 0.0,
+            ..StabilisationParams::default()
+        },
+    )
+}
+
+/// [`pulse_energy`] with the given stabilisation.
+pub fn pulse_energy_with(
+    rows: usize,
+    compliant: bool,
+    component: geosph_motion::Component,
+    duration: f64,
+    stabilisation: StabilisationParams,
+) -> Result<Vec<(f64, f64)>, SimulationError> {
     use crate::boundary::compliant_base::HalfSpace;
     use geosph_motion::{Motion, Ricker};
     let (vs, nu, rho, dx): (f64, f64, f64, f64) = (100.0, 0.3, 1800.0, 0.25);
@@ -479,10 +673,7 @@ pub fn pulse_energy(
         name: "pulse".into(),
         kind: StageKind::Dynamic { damping: 0.0 },
         duration,
-        stabilisation: StabilisationParams {
-            artificial_stress: 0.0,
-            ..StabilisationParams::default()
-        },
+        stabilisation,
     }];
     sim.run(&stages, &mut energy)?;
     Ok(energy.0)

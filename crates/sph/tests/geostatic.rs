@@ -69,6 +69,12 @@ fn gravity_column_settles_to_the_overburden_stress_and_stays_at_rest() {
     );
     // 2 %: the tolerance; the measured figure is printed above.
     assert!(worst < 0.02);
+    let stencils = geosph_sph::checkerboard::LatticeStencils::new(p, dx);
+    let alternating = stencils.energy(p, |i| p.stress[i].yy).content().sqrt();
+    println!(
+        "row-alternating part of sigma_yy: {:.3e} of its rms",
+        alternating
+    );
 
     // At rest after one second without damping: the column must not pick up speed beyond the
     // equilibrium threshold of the geostatic stage (1e-5 m/s, theory.md 7.1), i.e. five orders

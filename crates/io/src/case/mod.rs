@@ -173,6 +173,10 @@ pub struct Solver {
     /// Pore-pressure diffusion δ_p (theory.md 3.3, eq. 26); 0 switches it off.
     #[serde(default = "default_delta_p")]
     pub pore_pressure_diffusion: f64,
+    /// Velocity diffusion δ_v (theory.md 3.3): damps the particle-to-particle mode; 0 switches
+    /// it off.
+    #[serde(default = "default_delta_v")]
+    pub velocity_diffusion: f64,
 }
 
 fn default_cfl() -> f64 {
@@ -193,6 +197,9 @@ fn default_eps_as() -> f64 {
 fn default_delta_p() -> f64 {
     StabilisationParams::default().pore_pressure_diffusion
 }
+fn default_delta_v() -> f64 {
+    StabilisationParams::default().velocity_diffusion
+}
 
 impl Default for Solver {
     fn default() -> Self {
@@ -204,6 +211,7 @@ impl Default for Solver {
             artificial_viscosity_quadratic: default_beta(),
             artificial_stress: default_eps_as(),
             pore_pressure_diffusion: default_delta_p(),
+            velocity_diffusion: default_delta_v(),
         }
     }
 }
@@ -585,6 +593,8 @@ pub struct StageSpec {
     pub artificial_stress: Option<f64>,
     /// Pore-pressure diffusion δ_p in this stage (default: `[solver]`).
     pub pore_pressure_diffusion: Option<f64>,
+    /// Velocity diffusion δ_v in this stage (default: `[solver]`).
+    pub velocity_diffusion: Option<f64>,
 }
 
 /// Stage kinds.
@@ -752,13 +762,15 @@ mod tests {
                 case.solver.artificial_viscosity,
                 case.solver.artificial_viscosity_quadratic,
                 case.solver.artificial_stress,
-                case.solver.pore_pressure_diffusion
+                case.solver.pore_pressure_diffusion,
+                case.solver.velocity_diffusion
             ),
             (
                 stab.alpha,
                 stab.beta,
                 stab.artificial_stress,
-                stab.pore_pressure_diffusion
+                stab.pore_pressure_diffusion,
+                stab.velocity_diffusion
             )
         );
     }

@@ -221,6 +221,7 @@ fn solver(ctx: &Ctx<'_>, s: &Solver) -> Result<(f64, StabilisationParams), Input
         artificial_stress: ctx.non_negative(sk("artificial_stress"), s.artificial_stress)?,
         pore_pressure_diffusion: ctx
             .non_negative(sk("pore_pressure_diffusion"), s.pore_pressure_diffusion)?,
+        velocity_diffusion: ctx.non_negative(sk("velocity_diffusion"), s.velocity_diffusion)?,
     };
     Ok((cfl, default_stab))
 }

@@ -50,6 +50,10 @@ pub(super) fn stages(
                 Some(d) => ctx.non_negative(sk("pore_pressure_diffusion"), d)?,
                 None => default_stab.pore_pressure_diffusion,
             },
+            velocity_diffusion: match st.velocity_diffusion {
+                Some(d) => ctx.non_negative(sk("velocity_diffusion"), d)?,
+                None => default_stab.velocity_diffusion,
+            },
             beta: default_stab.beta,
         };
         // The re-equilibration with the real models that follows a geostatic stage with the

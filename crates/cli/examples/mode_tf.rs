@@ -1,0 +1,62 @@
+//! Resonance peaks of the V1 column for a set of artificial-viscosity and velocity-diffusion
+//! coefficients (theory.md 3.3): how much each costs the transfer function, mode by mode.
+//!
+//! Run: `cargo run --release --example mode_tf -- [alpha:delta_v ...]`
+
+use geosph_motion::{Motion, Ricker};
+use geosph_sph::stabilisation::StabilisationParams;
+use geosph_sph::verification::{SiteColumn, dft_amplitude, layer_transfer};
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    for a in std::env::args().skip(1) {
+        let (x, y) = a.split_once(':').ok_or("alpha:delta_v")?;
+        let (alpha, delta_v): (f64, f64) = (x.parse()?, y.parse()?);
+        let column = SiteColumn {
+            rows: 80,
+            dx: 0.25,
+            vs: 100.0,
+            rho: 1800.0,
+            vr: 400.0,
+            rho_r: 2200.0,
+            stabilisation: StabilisationParams {
+                alpha,
+                artificial_stress: 0.0,
+                velocity_diffusion: delta_v,
+                ..StabilisationParams::default()
+            },
+        };
+        let ricker = Ricker::new(0.01, 8.0);
+        let h = column.respond(Motion::Ricker(ricker), 10.0, 0.005)?;
+        let freqs: Vec<f64> = (0..=3000).map(|k| 0.2 + k as f64 * 0.005).collect();
+        let top = dft_amplitude(&h.surface, 0.005, &freqs);
+        let outcrop: Vec<f64> = (0..h.surface.len())
+            .map(|k| 2.0 * geosph_motion::VelocityHistory::velocity(&ricker, k as f64 * 0.005))
+            .collect();
+        let bottom = dft_amplitude(&outcrop, 0.005, &freqs);
+        let alpha_z = column.impedance_ratio();
+        print!(
+            "alpha {alpha} delta_v {delta_v}: rms {:.4};",
+            h.relative_rms_error()
+        );
+        for n in 0..6 {
+            let fn_ = (2 * n + 1) as f64 * 100.0 / (4.0 * 20.0);
+            let (mut best, mut bf) = (0.0, 0.0);
+            for (k, &f) in freqs.iter().enumerate() {
+                if (f - fn_).abs() < 0.4 && top[k] / bottom[k] > best {
+                    best = top[k] / bottom[k];
+                    bf = f;
+                }
+            }
+            print!(
+                " f{} {:.3} ({:.3}) |H| {:.3} ({:.3});",
+                n + 1,
+                bf,
+                fn_,
+                best,
+                layer_transfer(fn_, 20.0, 100.0, alpha_z)
+            );
+        }
+        println!();
+    }
+    Ok(())
+}
