@@ -13,6 +13,9 @@
 //! - issue 15: the MCC p_c at the switch is OCR times the size of the yield surface through the
 //!   stress, and a geostatic stage with the elastic stand-ins is followed by a re-equilibration
 //!   with the real models (slope and column; the quickstart, all linear elastic, is unchanged).
+//! - issue 15: the velocity diffusion (theory.md 3.3) is on by default, δ_v = 0.1 (all three;
+//!   the column's geostatic stages now settle in 8,810 and 2,944 steps instead of 5,501 and
+//!   1,534).
 //!
 //! The three runs:
 //! - the built-in quickstart (layered elastic slope, free-field sides, compliant base, Ricker
@@ -267,7 +270,7 @@ fn quickstart_end_state_is_bitwise_unchanged() {
     check(
         "quickstart",
         end_state(&quickstart(), "quickstart"),
-        (0x496f_3874_0fd4_45be, 1_090_640, &[2462, 2463]),
+        (0x95a7_e800_d4e0_da29, 1_090_640, &[2462, 2463]),
     );
 }
 
@@ -276,7 +279,7 @@ fn saturated_sanisand_sf_column_end_state_is_bitwise_unchanged() {
     check(
         "column",
         end_state(&saturated_column(), "column"),
-        (0x8043_4945_d84c_5f61, 23_808, &[5501, 1534, 17445]),
+        (0x08d4_c378_bd4d_f0e0, 23_808, &[8810, 2944, 17445]),
     );
 }
 
@@ -285,6 +288,6 @@ fn saturated_free_field_slope_end_state_is_bitwise_unchanged() {
     check(
         "slope",
         end_state(&saturated_slope(), "slope"),
-        (0x9cfc_3bdb_a7d6_1770, 187_508, &[4429, 4385, 7014]),
+        (0x7a58_e88a_139e_1250, 187_508, &[4429, 4384, 7014]),
     );
 }

@@ -12,7 +12,10 @@
 //! stencil along that direction is complete; the content of the field is the sum over the two
 //! directions (1 for a field that alternates from row to row, 2 for a full checkerboard).
 
-use crate::particles::Particles;
+use crate::model::Model;
+use crate::observer::{Observer, ObserverError, StepView};
+use crate::particles::{Hydraulic, Particles};
+use crate::stage::{Stage, StageKind};
 use geosph_core::Vec2;
 use std::collections::HashMap;
 
@@ -49,13 +52,13 @@ impl AlternatingEnergy {
         (0..2)
             .filter(|&d| self.total[d] > 0.0)
             .map(|d| self.alternating[d] / self.total[d])
-            .sum()
+            .fold(0.0, |a, b| a + b)
     }
 }
 
 impl LatticeStencils {
     /// The stencils of the real particles of `p`, located by their positions at the start of
-    /// the stage on a lattice of `spacing` (m).
+    /// the stage on a lattice of `spacing` (m); a stencil's five particles are of one material.
     pub fn new(p: &Particles, spacing: f64) -> Self {
         let n = p.n_real;
         let origin = p.reference_position[..n]
@@ -74,12 +77,16 @@ impl LatticeStencils {
             at.insert(cell(*x), i);
         }
         let mut stencils: [Vec<[usize; 5]>; 2] = [Vec::new(), Vec::new()];
-        for x in &p.reference_position[..n] {
+        for (i, x) in p.reference_position[..n].iter().enumerate() {
             let (cx, cy) = cell(*x);
             for (d, (dx, dy)) in [(1, 0), (0, 1)].into_iter().enumerate() {
                 let mut line = [0; 5];
+                // Within one material: a field that jumps at an interface (the excess pore
+                // pressure at the top of the rock, the horizontal stress) is not a checkerboard.
+                let material = p.material[i];
                 let complete = (-2..=2i64).all(|k| {
                     at.get(&(cx + k * dx, cy + k * dy))
+                        .filter(|&&j| p.material[j] == material)
                         .map(|&j| line[(k + 2) as usize] = j)
                         .is_some()
                 });
@@ -114,6 +121,70 @@ impl LatticeStencils {
             }
         }
         e
+    }
+}
+
+/// The checkerboard content of the velocity, the shear stress and the excess pore pressure,
+/// summed over the samples of the dynamic stages (every `interval` seconds), with the lattice
+/// located at the start of each dynamic stage.
+#[derive(Debug, Clone, Default)]
+pub struct CheckerboardRecorder {
+    /// Sampling interval, s.
+    pub interval: f64,
+    /// Both velocity components, m²/s² · m².
+    pub velocity: AlternatingEnergy,
+    /// The shear stress σ'_xy, Pa² · m².
+    pub shear_stress: AlternatingEnergy,
+    /// The excess pore pressure of the saturated particles, Pa² · m² (others count as 0).
+    pub excess_pore_pressure: AlternatingEnergy,
+    stencils: Option<LatticeStencils>,
+    next: f64,
+}
+
+impl CheckerboardRecorder {
+    /// A recorder sampling every `interval` seconds.
+    pub fn new(interval: f64) -> Self {
+        CheckerboardRecorder {
+            interval,
+            ..Default::default()
+        }
+    }
+}
+
+impl Observer for CheckerboardRecorder {
+    fn stage_started(
+        &mut self,
+        model: &Model,
+        _index: usize,
+        stage: &Stage,
+    ) -> Result<(), ObserverError> {
+        self.stencils = matches!(stage.kind, StageKind::Dynamic { .. })
+            .then(|| LatticeStencils::new(&model.particles, model.spacing()));
+        self.next = 0.0;
+        Ok(())
+    }
+
+    fn observe(&mut self, view: &StepView<'_>) -> Result<(), ObserverError> {
+        let Some(stencils) = &self.stencils else {
+            return Ok(());
+        };
+        if view.stage_time + 0.5 * view.dt < self.next {
+            return Ok(());
+        }
+        self.next += self.interval;
+        let p = &view.model.particles;
+        self.velocity.add(stencils.energy(p, |i| p.velocity[i].x));
+        self.velocity.add(stencils.energy(p, |i| p.velocity[i].y));
+        self.shear_stress
+            .add(stencils.energy(p, |i| p.stress[i].xy));
+        self.excess_pore_pressure.add(stencils.energy(p, |i| {
+            if p.hydraulic[i] == Hydraulic::Saturated {
+                p.pore_pressure[i] - p.pore_pressure_ref[i]
+            } else {
+                0.0
+            }
+        }));
+        Ok(())
     }
 }
 

@@ -223,7 +223,7 @@ fn pair_sums(inp: &MomentumInputs<'_>, out: &mut [Vec2]) {
             let mut stress_part = Vec2::ZERO;
             let mut stab_part = Vec2::ZERO;
             let mut diffusion_part = Vec2::ZERO;
-            // Only between particles away from the boundaries (operators::real_velocity_gradient).
+            // Only between real particles (operators::real_velocity_gradient).
             let gi = if diffuse {
                 inp.velocity_gradient[i]
             } else {

@@ -154,14 +154,14 @@ pub(crate) fn velocity_gradient(
         });
 }
 
-/// The corrected gradient of the velocity of each real particle whose support holds no
-/// boundary particle, `(∇v)^{αβ} = Σ_j V_j (v_j − v_i)^α (L_i ∇_i W_ij)^β` (eq. 10), as a matrix
-/// `m[α][β]`; `None` next to a boundary (or where the correction cannot be inverted): the input
-/// and the extent of the velocity diffusion of theory.md 3.3. Boundary particles carry the
-/// velocity their condition prescribes (a mirror, the free field), not a continuation of the
-/// field, and the response next to a boundary is not smooth on the particle scale (the
-/// compliant base transmits through the first rows), so the diffusion stays away from them:
-/// measured on the V1 column, diffusing there takes 4–7 % off the first resonance peak.
+/// The gradient of the velocity of each real particle over its real neighbours only,
+/// `(∇v)^{αβ} = Σ_j V_j (v_j − v_i)^α (L_i ∇_i W_ij)^β` (eq. 10) with `j < n_real`, as a
+/// matrix `m[α][β]`: the input of the velocity diffusion of theory.md 3.3, which acts between
+/// real particles only. Away from the boundaries `L_i` is the particle's correction matrix;
+/// next to one it is inverted from the same real neighbours, so that the gradient stays exact
+/// for a linear field (boundary particles carry the velocity their condition prescribes, a
+/// mirror or a copy of the edge, not a continuation of the field). `None` where that matrix
+/// cannot be inverted (a sparse or one-sided neighbourhood, theory.md 1.5): no diffusion there.
 pub(crate) fn real_velocity_gradient(
     pairs: &PairList,
     positions: &[Vec2],
@@ -177,21 +177,34 @@ pub(crate) fn real_velocity_gradient(
         .for_each(|(i, out)| {
             let vi = velocity[i];
             let mut g = Mat2::ZERO;
+            let mut m = Mat2::ZERO;
+            let mut touches = false;
             for p in pairs.of(i, positions) {
                 let j = p.j as usize;
                 if j >= n_real {
-                    *out = None;
-                    return;
+                    touches = true;
+                    continue;
                 }
                 g.add_outer(velocity[j] - vi, p.grad, volume[j]);
+                m.add_outer(p.grad, -p.xij, volume[j]);
             }
-            // ∇v = G Lᵀ: (∇v)^{αβ} = G^{αγ} L^{βγ}. A fallback L = I (a sparse or one-sided
-            // neighbourhood, theory.md 1.5) is not exact for a linear field: no diffusion.
-            let l = &correction[i];
-            if *l == Mat2::IDENTITY {
+            let l = if touches {
+                match (m.det().abs() >= CORRECTION_DET_MIN)
+                    .then(|| m.inverse())
+                    .flatten()
+                {
+                    Some(l) => l,
+                    None => {
+                        *out = None;
+                        return;
+                    }
+                }
+            } else if correction[i] == Mat2::IDENTITY {
                 *out = None;
                 return;
-            }
+            } else {
+                correction[i]
+            };
             let (l, gm) = (&l.m, &g.m);
             *out = Some(Mat2 {
                 m: [

@@ -493,6 +493,22 @@ impl SiteColumn {
         self.rho * self.vs / (self.rho_r * self.vr)
     }
 
+    /// The model: the column on its compliant base, driven by `motion` (the incident velocity
+    /// at the base, horizontal).
+    pub fn spec(&self, motion: geosph_motion::Motion) -> ModelSpec {
+        use crate::boundary::compliant_base::HalfSpace;
+        use geosph_motion::Component;
+        let vp_r = self.vr * (2.0 * (1.0 - 0.25) / (1.0 - 2.0 * 0.25f64)).sqrt();
+        let mut spec = elastic_periodic_column("layer", self.dx, self.rows, self.rho, self.vs, 0.3);
+        spec.base_motion = Some((motion, Component::Horizontal));
+        spec.sides.base.seismic = SeismicSide::Compliant(HalfSpace {
+            density: self.rho_r,
+            s_wave_speed: self.vr,
+            p_wave_speed: vp_r,
+        });
+        spec
+    }
+
     /// Runs `motion` (the incident velocity at the base, horizontal) for `duration` seconds and
     /// samples the surface velocity and the checkerboard content every `interval` seconds.
     pub fn respond(
@@ -501,17 +517,8 @@ impl SiteColumn {
         duration: f64,
         interval: f64,
     ) -> Result<SiteHistory, SimulationError> {
-        use crate::boundary::compliant_base::HalfSpace;
-        use geosph_motion::{Component, VelocityHistory};
-        let vp_r = self.vr * (2.0 * (1.0 - 0.25) / (1.0 - 2.0 * 0.25f64)).sqrt();
-        let mut spec = elastic_periodic_column("layer", self.dx, self.rows, self.rho, self.vs, 0.3);
-        spec.base_motion = Some((motion.clone(), Component::Horizontal));
-        spec.sides.base.seismic = SeismicSide::Compliant(HalfSpace {
-            density: self.rho_r,
-            s_wave_speed: self.vr,
-            p_wave_speed: vp_r,
-        });
-        let mut sim = Simulation::build(spec)?;
+        use geosph_motion::VelocityHistory;
+        let mut sim = Simulation::build(self.spec(motion.clone()))?;
         let stencils = crate::checkerboard::LatticeStencils::new(&sim.model().particles, self.dx);
         let mut rec = HistoryRecorder {
             point: Vec2::new(2.0 * self.dx, self.height()),
