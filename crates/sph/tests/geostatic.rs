@@ -75,6 +75,9 @@ fn gravity_column_settles_to_the_overburden_stress_and_stays_at_rest() {
         "row-alternating part of sigma_yy: {:.3e} of its rms",
         alternating
     );
+    // Issue 15's bound on the row-alternating part of the vertical stress after loading from
+    // zero stress, 1 % of its rms (measured 0.06 %).
+    assert!(alternating < 0.01, "{alternating}");
 
     // At rest after one second without damping: the column must not pick up speed beyond the
     // equilibrium threshold of the geostatic stage (1e-5 m/s, theory.md 7.1), i.e. five orders
