@@ -35,20 +35,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     };
     for (alpha, delta_v) in settings {
-        let column = SiteColumn {
-            rows: 80,
-            dx: 0.25,
-            vs: 100.0,
-            rho: 1800.0,
-            vr: 400.0,
-            rho_r: 2200.0,
-            stabilisation: StabilisationParams {
-                alpha,
-                artificial_stress: 0.0,
-                velocity_diffusion: delta_v,
-                ..StabilisationParams::default()
-            },
-        };
+        let column = SiteColumn::v1(StabilisationParams {
+            alpha,
+            artificial_stress: 0.0,
+            velocity_diffusion: delta_v,
+            ..StabilisationParams::default()
+        });
         let t = std::time::Instant::now();
         let h = column.respond(Motion::Record(record.clone()), duration, 0.005)?;
         let peak = h.analytic.iter().fold(0.0f64, |m, v| m.max(v.abs()));

@@ -11,20 +11,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for a in std::env::args().skip(1) {
         let (x, y) = a.split_once(':').ok_or("alpha:delta_v")?;
         let (alpha, delta_v): (f64, f64) = (x.parse()?, y.parse()?);
-        let column = SiteColumn {
-            rows: 80,
-            dx: 0.25,
-            vs: 100.0,
-            rho: 1800.0,
-            vr: 400.0,
-            rho_r: 2200.0,
-            stabilisation: StabilisationParams {
-                alpha,
-                artificial_stress: 0.0,
-                velocity_diffusion: delta_v,
-                ..StabilisationParams::default()
-            },
-        };
+        let column = SiteColumn::v1(StabilisationParams {
+            alpha,
+            artificial_stress: 0.0,
+            velocity_diffusion: delta_v,
+            ..StabilisationParams::default()
+        });
         let ricker = Ricker::new(0.01, 8.0);
         let h = column.respond(Motion::Ricker(ricker), 10.0, 0.005)?;
         let freqs: Vec<f64> = (0..=3000).map(|k| 0.2 + k as f64 * 0.005).collect();

@@ -48,8 +48,8 @@ pub(crate) struct MomentumScratch {
     pub(crate) artificial_stress_active: Vec<bool>,
     /// Skeleton P-wave speed, m/s (also the CFL speed of dry particles).
     pub(crate) sound_speed: Vec<f64>,
-    /// Corrected gradient of the integer-time velocity at `x^n` of the real particles away
-    /// from the boundaries (filled only when the velocity is diffused, theory.md 3.3), 1/s.
+    /// Gradient of the integer-time velocity at `x^n` of the real particles over their real
+    /// neighbours (filled only when the velocity is diffused, theory.md 3.3), 1/s.
     pub(crate) velocity_gradient: Vec<Option<Mat2>>,
 }
 
@@ -184,8 +184,8 @@ struct MomentumInputs<'a> {
     damping: f64,
     /// External forces per unit thickness (surface loads), N/m.
     external_force: &'a [Vec2],
-    /// Corrected gradient of the integer-time velocity of the real particles away from the
-    /// boundaries (read only when the velocity diffusion is on), 1/s.
+    /// Gradient of the integer-time velocity of the real particles over their real neighbours
+    /// (read only when the velocity diffusion is on), 1/s.
     velocity_gradient: &'a [Option<Mat2>],
 }
 

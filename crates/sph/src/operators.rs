@@ -15,6 +15,32 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 /// correction matrix; it falls back to `L = I` (theory.md 1.5, safeguard).
 pub(crate) const CORRECTION_DET_MIN: f64 = 0.1;
 
+/// The correction matrix `L = M⁻¹` of a neighbourhood sum `M = Σ_j V_j ∇_i W_ij ⊗ x_ji`, or
+/// `None` where the neighbourhood is too sparse or one-sided to invert (theory.md 1.5).
+fn invert_correction(m: &Mat2) -> Option<Mat2> {
+    (m.det().abs() >= CORRECTION_DET_MIN)
+        .then(|| m.inverse())
+        .flatten()
+}
+
+/// `∇v = G Lᵀ` for the sum `G^{αγ} = Σ_j V_j (v_j − v_i)^α ∇W^γ`: `(∇v)^{αβ} = G^{αγ} L^{βγ}`.
+#[inline]
+fn times_correction(g: &Mat2, l: &Mat2) -> Mat2 {
+    let (gm, l) = (&g.m, &l.m);
+    Mat2 {
+        m: [
+            [
+                gm[0][0] * l[0][0] + gm[0][1] * l[0][1],
+                gm[0][0] * l[1][0] + gm[0][1] * l[1][1],
+            ],
+            [
+                gm[1][0] * l[0][0] + gm[1][1] * l[0][1],
+                gm[1][0] * l[1][0] + gm[1][1] * l[1][1],
+            ],
+        ],
+    }
+}
+
 /// Rebuilds the step's `pairs` from the Verlet `candidates` and computes, in the same pass, for
 /// each real particle the correction matrix
 /// `L_i = [Σ_j V_j ∇_i W_ij ⊗ (x_j − x_i)]⁻¹` (theory.md eq. 5, the seed's typo fixed), the
@@ -60,12 +86,10 @@ pub(crate) fn pairs_and_corrections(
             }
             kn[k] = 0.5 * kk;
             ks[k] = sum;
-            l[k] = if m.det().abs() < CORRECTION_DET_MIN {
+            l[k] = invert_correction(&m).unwrap_or_else(|| {
                 fallbacks.fetch_add(1, Ordering::Relaxed);
                 Mat2::IDENTITY
-            } else {
-                m.inverse().unwrap_or(Mat2::IDENTITY)
-            };
+            });
         },
     );
     fallbacks.into_inner()
@@ -136,12 +160,9 @@ pub(crate) fn velocity_gradient(
                 g.add_outer(dv, p.grad, volume[j]);
                 gs.add_outer(dv, p.grad, volume[j] * (1.0 - porosity[j]));
             }
+            let grad = times_correction(&g, li);
+            let [[dvx_dx, dvx_dy], [dvy_dx, dvy_dy]] = grad.m;
             let l = &li.m;
-            let gm = &g.m;
-            let dvx_dx = gm[0][0] * l[0][0] + gm[0][1] * l[0][1];
-            let dvx_dy = gm[0][0] * l[1][0] + gm[0][1] * l[1][1];
-            let dvy_dx = gm[1][0] * l[0][0] + gm[1][1] * l[0][1];
-            let dvy_dy = gm[1][0] * l[1][0] + gm[1][1] * l[1][1];
             let gm = &gs.m;
             let solid =
                 gm[0][0] * l[0][0] + gm[0][1] * l[0][1] + gm[1][0] * l[1][0] + gm[1][1] * l[1][1];
@@ -188,36 +209,14 @@ pub(crate) fn real_velocity_gradient(
                 g.add_outer(velocity[j] - vi, p.grad, volume[j]);
                 m.add_outer(p.grad, -p.xij, volume[j]);
             }
+            // Next to a boundary, L from the same real neighbours; elsewhere the particle's
+            // own, unless it fell back to I (not exact for a linear field).
             let l = if touches {
-                match (m.det().abs() >= CORRECTION_DET_MIN)
-                    .then(|| m.inverse())
-                    .flatten()
-                {
-                    Some(l) => l,
-                    None => {
-                        *out = None;
-                        return;
-                    }
-                }
-            } else if correction[i] == Mat2::IDENTITY {
-                *out = None;
-                return;
+                invert_correction(&m)
             } else {
-                correction[i]
+                (correction[i] != Mat2::IDENTITY).then_some(correction[i])
             };
-            let (l, gm) = (&l.m, &g.m);
-            *out = Some(Mat2 {
-                m: [
-                    [
-                        gm[0][0] * l[0][0] + gm[0][1] * l[0][1],
-                        gm[0][0] * l[1][0] + gm[0][1] * l[1][1],
-                    ],
-                    [
-                        gm[1][0] * l[0][0] + gm[1][1] * l[0][1],
-                        gm[1][0] * l[1][0] + gm[1][1] * l[1][1],
-                    ],
-                ],
-            });
+            *out = l.map(|l| times_correction(&g, &l));
         });
 }
 

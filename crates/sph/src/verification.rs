@@ -483,6 +483,21 @@ impl SiteHistory {
 }
 
 impl SiteColumn {
+    /// V1's column (theory.md 8): H = 20 m, Vs = 100 m/s, ρ = 1800 kg/m³ on Vr = 400 m/s,
+    /// ρ_r = 2200 kg/m³ (α_z = 0.205, f_n = 1.25 (2n + 1) Hz, |H(f_n)| = 4.89), Δx = 0.25 m
+    /// (80 rows), with `stabilisation`.
+    pub fn v1(stabilisation: StabilisationParams) -> Self {
+        SiteColumn {
+            rows: 80,
+            dx: 0.25,
+            vs: 100.0,
+            rho: 1800.0,
+            vr: 400.0,
+            rho_r: 2200.0,
+            stabilisation,
+        }
+    }
+
     /// Height of the layer, m.
     pub fn height(&self) -> f64 {
         self.rows as f64 * self.dx

@@ -25,20 +25,6 @@ fn controlled() -> StabilisationParams {
     }
 }
 
-/// V1's column: H = 20 m, Vs = 100 m/s (ρ 1800) on Vr = 400 m/s (ρ 2200), α_z = 0.205,
-/// f_n = 1.25 (2n + 1) Hz, |H(f_n)| = 4.89; Δx = 0.25 m (80 rows).
-fn column(stabilisation: StabilisationParams) -> SiteColumn {
-    SiteColumn {
-        rows: 80,
-        dx: 0.25,
-        vs: 100.0,
-        rho: 1800.0,
-        vr: 400.0,
-        rho_r: 2200.0,
-        stabilisation,
-    }
-}
-
 #[test]
 fn column_follows_the_layer_response_over_a_whole_record() {
     let Some(folder) = geosph_testdata::records_folder() else {
@@ -50,7 +36,7 @@ fn column_follows_the_layer_response_over_a_whole_record() {
     let record = process(&acc, &Processing::default()).unwrap();
     let duration = record.record_duration();
     let respond = |stabilisation| {
-        column(stabilisation)
+        SiteColumn::v1(stabilisation)
             .respond(Motion::Record(record.clone()), duration, 0.005)
             .unwrap()
     };
@@ -95,7 +81,7 @@ fn transfer_function_peaks_with_the_mode_control() {
     // A Ricker pulse (8 Hz) followed for 20 s, long enough for the response at the first
     // resonance to decay through the base (radiation damping only).
     let ricker = Ricker::new(0.01, 8.0);
-    let h = column(controlled())
+    let h = SiteColumn::v1(controlled())
         .respond(Motion::Ricker(ricker), 20.0, 0.005)
         .unwrap();
     let freqs: Vec<f64> = (0..=1600).map(|k| 0.2 + k as f64 * 0.005).collect();
