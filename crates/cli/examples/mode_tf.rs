@@ -1,7 +1,8 @@
-//! Resonance peaks of the V1 column for a set of artificial-viscosity and velocity-diffusion
-//! coefficients (theory.md 3.3): how much each costs the transfer function, mode by mode.
+//! Resonance peaks of the V1 column for a set of artificial-viscosity, velocity-diffusion and
+//! stress-diffusion coefficients (theory.md 3.3): how much each costs the transfer function,
+//! mode by mode.
 //!
-//! Run: `cargo run --release --example mode_tf -- [alpha:delta_v ...]`
+//! Run: `cargo run --release --example mode_tf -- [alpha:delta_v[:delta_s] ...]`
 
 use geosph_motion::{Motion, Ricker};
 use geosph_sph::stabilisation::StabilisationParams;
@@ -9,12 +10,17 @@ use geosph_sph::verification::{SiteColumn, dft_amplitude, layer_transfer};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     for a in std::env::args().skip(1) {
-        let (x, y) = a.split_once(':').ok_or("alpha:delta_v")?;
-        let (alpha, delta_v): (f64, f64) = (x.parse()?, y.parse()?);
+        let f: Vec<&str> = a.split(':').collect();
+        if f.len() < 2 || f.len() > 3 {
+            return Err("expected alpha:delta_v[:delta_s]".into());
+        }
+        let (alpha, delta_v): (f64, f64) = (f[0].parse()?, f[1].parse()?);
+        let delta_s: f64 = f.get(2).map_or(Ok(0.0), |s| s.parse())?;
         let column = SiteColumn::v1(StabilisationParams {
             alpha,
             artificial_stress: 0.0,
             velocity_diffusion: delta_v,
+            stress_diffusion: delta_s,
             ..StabilisationParams::default()
         });
         let ricker = Ricker::new(0.01, 8.0);
@@ -27,7 +33,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let bottom = dft_amplitude(&outcrop, 0.005, &freqs);
         let alpha_z = column.impedance_ratio();
         print!(
-            "alpha {alpha} delta_v {delta_v}: rms {:.4};",
+            "alpha {alpha} delta_v {delta_v} delta_s {delta_s}: rms {:.4};",
             h.relative_rms_error()
         );
         for n in 0..6 {

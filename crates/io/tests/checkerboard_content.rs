@@ -24,13 +24,14 @@ fn content(text: &str, folder: &Path, name: &str) -> CheckerboardRecorder {
     rec
 }
 
-/// Sets `[solver] velocity_diffusion` of a case text.
-fn with_velocity_diffusion(text: &str, delta_v: f64) -> String {
+/// Sets `[solver] velocity_diffusion` and `stress_diffusion` of a case text.
+fn with_diffusions(text: &str, delta_v: f64, delta_s: f64) -> String {
     let mut doc: toml_edit::DocumentMut = text.parse().unwrap();
     if doc.get("solver").is_none() {
         doc["solver"] = toml_edit::table();
     }
     doc["solver"]["velocity_diffusion"] = toml_edit::value(delta_v);
+    doc["solver"]["stress_diffusion"] = toml_edit::value(delta_s);
     doc.to_string()
 }
 
@@ -54,24 +55,21 @@ fn elastic_slope_under_a_record() {
         return;
     };
     let plain = content(
-        &with_velocity_diffusion(&elastic_slope(), 0.0),
+        &with_diffusions(&elastic_slope(), 0.0, 0.0),
         &folder,
-        "slope, delta_v = 0",
+        "slope, no diffusion",
     );
-    let damped = content(
-        &with_velocity_diffusion(&elastic_slope(), 0.1),
-        &folder,
-        "slope, delta_v = 0.1",
-    );
-    // Measured: velocity 4.8e-3 without the velocity diffusion, 2.4e-4 with it; shear stress
-    // 7.5e-3 and 6.2e-3.
+    let damped = content(&elastic_slope(), &folder, "slope, defaults");
+    // Measured: velocity 4.8e-3 without the diffusions, 2.4e-4 with the defaults; shear
+    // stress 7.5e-3 and 6.2e-3.
     judge(&plain, &damped, 10.0);
 }
 
 /// The bound (1e-3 of the energy) on the velocity and the excess pore pressure with
-/// δ_v = 0.1, and a reduction of the velocity's content by at least `factor`. The shear stress
-/// does NOT meet the 1e-3 (it is 6e-3 to 1.3e-2 with or without the velocity diffusion: the
-/// alternating stress is frozen in, theory.md 3.3); the bound on it, 2e-2, only keeps it from
+/// the defaults (the velocity diffusion), and a reduction of the velocity's content by at least
+/// `factor` against a run without the diffusions. With the defaults the shear stress does NOT
+/// meet the 1e-3 (the alternating stress is frozen in, theory.md 3.3; the optional
+/// stress diffusion reaches it, see the last test); the bound on it, 2e-2, only keeps it from
 /// growing.
 fn judge(plain: &CheckerboardRecorder, damped: &CheckerboardRecorder, factor: f64) {
     let (v0, v1) = (plain.velocity.content(), damped.velocity.content());
@@ -161,16 +159,28 @@ duration = 4.0
 fn liquefying_saturated_column() {
     let folder = Path::new(".");
     let plain = content(
-        &with_velocity_diffusion(&liquefying_column(), 0.0),
+        &with_diffusions(&liquefying_column(), 0.0, 0.0),
         folder,
-        "column, delta_v = 0",
+        "column, no diffusion",
     );
-    let damped = content(
-        &with_velocity_diffusion(&liquefying_column(), 0.1),
-        folder,
-        "column, delta_v = 0.1",
-    );
-    // Measured: velocity 8.3e-3 without, 3.4e-4 with; excess pore pressure 5.0e-4 and 1.6e-4;
-    // shear stress 6.4e-3 and 1.3e-2.
+    let damped = content(&liquefying_column(), folder, "column, defaults");
+    // Measured: velocity 8.3e-3 without the diffusions, 3.4e-4 with the defaults; excess pore
+    // pressure 5.0e-4 and 1.6e-4; shear stress 6.4e-3 and 1.3e-2.
     judge(&plain, &damped, 10.0);
+}
+
+/// The optional stress diffusion (theory.md 3.3) reaches what the velocity terms cannot: the
+/// alternating shear stress of the liquefying column.
+#[test]
+fn liquefying_saturated_column_with_the_stress_diffusion() {
+    let diffused = content(
+        &with_diffusions(&liquefying_column(), 0.1, 0.1),
+        Path::new("."),
+        "column, delta_v = 0.1, delta_s = 0.1",
+    );
+    // The 1e-3 on every field (measured: shear stress 7.2e-4, against 1.3e-2 with the
+    // velocity diffusion alone).
+    assert!(diffused.shear_stress.content() < 1e-3);
+    assert!(diffused.velocity.content() < 1e-3);
+    assert!(diffused.excess_pore_pressure.content() < 1e-3);
 }

@@ -16,6 +16,11 @@
 //! - issue 15: the velocity diffusion (theory.md 3.3) is on by default, δ_v = 0.1 (all three;
 //!   the column's geostatic stages now settle in 8,810 and 2,944 steps instead of 5,501 and
 //!   1,534).
+//! - issue 15: a geostatic stage, which holds the pore pressure, takes the time step of the
+//!   skeleton's P wave, without the water's stiffness (theory.md 4.2, decision 63: the column
+//!   and the slope, whose geostatic stages now take 3,078 / 1,093 and 1,539 / 1,539 steps; the
+//!   dry quickstart is unchanged). The optional stress diffusion, off by default, leaves all
+//!   three unchanged.
 //!
 //! The three runs:
 //! - the built-in quickstart (layered elastic slope, free-field sides, compliant base, Ricker
@@ -279,7 +284,7 @@ fn saturated_sanisand_sf_column_end_state_is_bitwise_unchanged() {
     check(
         "column",
         end_state(&saturated_column(), "column"),
-        (0x08d4_c378_bd4d_f0e0, 23_808, &[8810, 2944, 17445]),
+        (0x72f5_bd12_294b_7b69, 23_808, &[3078, 1093, 17445]),
     );
 }
 
@@ -288,6 +293,6 @@ fn saturated_free_field_slope_end_state_is_bitwise_unchanged() {
     check(
         "slope",
         end_state(&saturated_slope(), "slope"),
-        (0x7a58_e88a_139e_1250, 187_508, &[4429, 4384, 7014]),
+        (0x1e25_3fa5_8565_b20c, 187_508, &[1539, 1539, 7014]),
     );
 }

@@ -17,6 +17,7 @@ use crate::model::Model;
 use crate::operators::{Kinematics, pairs_and_corrections, velocity_gradient};
 use crate::particles::{Hydraulic, Particles};
 use crate::stage::{Models, PorePressure, StepMode};
+use crate::stress_diffusion::elastic_strain;
 use geosph_core::vec2::Mat2;
 use geosph_core::{Sym3, Vec2, sign};
 use geosph_materials::MaterialError;
@@ -219,7 +220,7 @@ impl Model {
         if let Some(i) = (0..n_real).find(|&i| !self.particles.acceleration[i].is_finite()) {
             return Err(self.non_finite("acceleration", i));
         }
-        let dt = self.time_step();
+        let dt = self.time_step(mode.pore_pressure);
         lap(&mut t, &mut self.work.timings.integration);
         Ok(dt)
     }
@@ -266,23 +267,35 @@ impl Model {
     }
 
     /// Time step of eq. 27 from the sound speeds of the current evaluation (the fixed time
-    /// step if one is set).
-    fn time_step(&self) -> f64 {
+    /// step if one is set), for a step that treats the pore pressure as `pore_pressure` says.
+    fn time_step(&self, pore_pressure: PorePressure) -> f64 {
         if let Some(dt) = self.settings.fixed_time_step {
             return dt;
         }
-        let limits = self.time_step_limits();
+        let limits = self.time_step_limits_for(pore_pressure);
         limits.cfl.min(limits.diffusion)
     }
 
-    /// The two limits of eq. 27 at the current evaluation: the CFL limit with the undrained
-    /// mixture P-wave speed of saturated particles (eq. 28) and the pore-pressure diffusion
-    /// limit `C_d h² / D`, `D = K_w k / (n γ_w)` (eq. 29; infinite without saturated soil).
+    /// The two limits of eq. 27 at the current evaluation for a shaking step: the CFL limit
+    /// with the undrained mixture P-wave speed of saturated particles (eq. 28) and the
+    /// pore-pressure diffusion limit `C_d h² / D`, `D = K_w k / (n γ_w)` (eq. 29; infinite
+    /// without saturated soil).
     pub fn time_step_limits(&self) -> TimeStepLimits {
+        self.time_step_limits_for(PorePressure::Integrate)
+    }
+
+    /// The limits of eq. 27 for a step that treats the pore pressure as `pore_pressure` says.
+    /// With [`PorePressure::Hold`] (geostatic stage, theory.md 7.1) the water neither stiffens
+    /// the mixture nor diffuses: its pressure is a prescribed load, so only the skeleton's
+    /// P wave limits the step (about ten times fewer steps for a saturated sand).
+    pub fn time_step_limits_for(&self, pore_pressure: PorePressure) -> TimeStepLimits {
+        let water = match pore_pressure {
+            PorePressure::Integrate => self.settings.water,
+            PorePressure::Hold => None,
+        };
         let n_real = self.particles.n_real;
         let h = self.kernel.h();
         let p = &self.particles;
-        let water = self.settings.water;
         let perm = &self.work.permeability;
         let (fastest, diffusivity) = (0..n_real)
             .into_par_iter()
@@ -367,11 +380,40 @@ impl Model {
             );
         }
         lap(&mut t, &mut self.work.timings.pore_pressure);
+        // 7. The stress diffusion's rate from σ'^n at x^n (theory.md 3.3).
+        let stress_diffusion = mode.stabilisation.stress_diffusion;
+        if stress_diffusion > 0.0 {
+            let p = &self.particles;
+            let w = &mut self.work;
+            w.stress_gradient.resize(n_real, None);
+            w.stress_diffusion.resize(n_real, Sym3::ZERO);
+            crate::stress_diffusion::stress_gradient(
+                &w.pairs,
+                &p.position,
+                &p.volume,
+                &p.material,
+                &p.stress,
+                &mut w.stress_gradient,
+            );
+            crate::stress_diffusion::stress_diffusion_rate(
+                &w.pairs,
+                &p.position,
+                &p.volume,
+                &p.material,
+                &p.stress,
+                w.momentum.sound_speed(),
+                &w.stress_gradient,
+                stress_diffusion * self.kernel.h(),
+                &mut w.stress_diffusion,
+            );
+        }
+        lap(&mut t, &mut self.work.timings.stress_prep);
         // 7–8. Volume, density, constitutive update and Jaumann rotation.
         let failure = constitutive_update(
             &mut self.particles,
             &self.materials,
             &self.work.kinematics,
+            (stress_diffusion > 0.0).then_some(&self.work.stress_diffusion[..]),
             self.settings.water.map_or(1000.0, |w| w.density),
             mode.models == Models::StandIn,
             dt,
@@ -409,12 +451,15 @@ impl Model {
 /// (eq. 21 for saturated materials, whose mass follows the water that flows in or out), the
 /// stress update of each point through its model (or its geostatic stand-in, which leaves the
 /// state alone, theory.md 7.2) and the Jaumann rotation. The sign flips here, the one place
-/// (theory.md 0.2). Returns the failed update of the lowest-numbered particle, if any: its
+/// (theory.md 0.2). With `diffusion` (the stress diffusion's rate, theory.md 3.3) the model
+/// also receives the elastic strain that produces `diffusion · dt`, with its current tangent
+/// moduli; the particle's strain stays the kinematic one. Returns the failed update of the lowest-numbered particle, if any: its
 /// index, the error, and the stress and strain increment it started from.
 fn constitutive_update(
     p: &mut Particles,
     materials: &[Material],
     kin: &[Kinematics],
+    diffusion: Option<&[Sym3]>,
     water_density: f64,
     stand_in: bool,
     dt: f64,
@@ -451,11 +496,23 @@ fn constitutive_update(
                 }
                 let start = *stress;
                 let mut sc = sign::to_model(start);
-                let model = &materials[*mat as usize].model;
+                let material = &materials[*mat as usize];
+                let model = &material.model;
+                let de_model = match diffusion {
+                    Some(rate) if rate[i] != Sym3::ZERO => {
+                        let m = if stand_in {
+                            material.initialisation_moduli(&start, state)
+                        } else {
+                            material.moduli(&start, state)
+                        };
+                        de + elastic_strain(rate[i] * dt, m.bulk, m.shear)
+                    }
+                    _ => de,
+                };
                 let result = if stand_in {
-                    model.initialisation_update(&mut sc, state, &sign::to_model(de))
+                    model.initialisation_update(&mut sc, state, &sign::to_model(de_model))
                 } else {
-                    model.update(&mut sc, state, &sign::to_model(de))
+                    model.update(&mut sc, state, &sign::to_model(de_model))
                 };
                 *stress = sign::from_model(sc) + start.jaumann_increment(k.spin, dt);
                 result.err().map(|e| (i, e, start, de))

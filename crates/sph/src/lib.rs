@@ -34,6 +34,7 @@ pub mod restart;
 pub mod run;
 pub mod stabilisation;
 pub mod stage;
+pub mod stress_diffusion;
 pub mod verification;
 pub mod workspace;
 

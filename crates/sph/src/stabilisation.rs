@@ -19,6 +19,10 @@ pub struct StabilisationParams {
     /// Coefficient δ_v of the diffusion of the velocity (theory.md 3.3, eq. 26 applied to v,
     /// –): damps the particle-to-particle mode; 0 switches the term off.
     pub velocity_diffusion: f64,
+    /// Coefficient δ_σ of the diffusion of the effective stress (theory.md 3.3, eq. 26 applied
+    /// to σ' through the constitutive model, –): removes the frozen-in particle-to-particle
+    /// stress mode; 0 switches the term off.
+    pub stress_diffusion: f64,
 }
 
 impl Default for StabilisationParams {
@@ -31,6 +35,19 @@ impl Default for StabilisationParams {
             // theory.md 3.3: on by default since issue 15 (the liquefied lateral spread runs
             // its record without a guard trip; it costs 4.5 and 8.4 % of V1's first two peaks).
             velocity_diffusion: 0.1,
+            // theory.md 3.3: optional (a slope at rest creeps under it).
+            stress_diffusion: 0.0,
+        }
+    }
+}
+
+impl StabilisationParams {
+    /// The defaults of a geostatic stage: as [`Default`] with the stress diffusion off (its
+    /// change of the stress is the static field being built, theory.md 3.3).
+    pub fn geostatic() -> Self {
+        StabilisationParams {
+            stress_diffusion: 0.0,
+            ..StabilisationParams::default()
         }
     }
 }
@@ -216,6 +233,7 @@ mod tests {
             artificial_stress: 0.0,
             pore_pressure_diffusion: 0.0,
             velocity_diffusion: 0.0,
+            stress_diffusion: 0.0,
         };
         let (v, x, h) = (Vec2::new(-3.0, 1.0), Vec2::new(0.4, -0.3), 0.6);
         let phi = h * v.dot(x) / (x.norm2() + 0.01 * h * h);

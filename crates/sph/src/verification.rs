@@ -230,7 +230,7 @@ pub fn terzaghi(
             equilibrium: None,
         },
         duration: 0.2,
-        stabilisation: StabilisationParams::default(),
+        stabilisation: StabilisationParams::geostatic(),
     }];
     sim.run(&settle, &mut crate::observer::NoObserver)?;
     let mv = 1.0 / column.constrained_modulus();

@@ -4,8 +4,8 @@
 use crate::momentum::MomentumScratch;
 use crate::neighbours::{CellGrid, NeighbourList, PairList};
 use crate::operators::Kinematics;
-use geosph_core::Vec2;
 use geosph_core::vec2::Mat2;
+use geosph_core::{Sym3, Vec2};
 
 /// Wall-clock time spent in each phase of the step, accumulated over the run, s.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -55,6 +55,11 @@ pub(crate) struct Workspace {
     pub head_gradient: Vec<Vec2>,
     /// Velocity gradient results (real particles).
     pub kinematics: Vec<Kinematics>,
+    /// Gradient of the effective stress over same-material real neighbours (when the stress
+    /// is diffused).
+    pub stress_gradient: Vec<Option<crate::stress_diffusion::StressGradient>>,
+    /// Diffusion rate of the effective stress of the real particles (when on), Pa/s.
+    pub stress_diffusion: Vec<Sym3>,
     /// Per-particle inputs of the momentum pair loop (all particles).
     pub momentum: MomentumScratch,
     /// Number of identity-correction fallbacks in the last evaluation.
@@ -88,6 +93,8 @@ impl Workspace {
             + c(&self.pore_pressure_rate)
             + c(&self.head_gradient)
             + c(&self.kinematics)
+            + c(&self.stress_gradient)
+            + c(&self.stress_diffusion)
             + self.momentum.bytes()
             + self.grid.bytes()
             + self.neighbours.bytes()

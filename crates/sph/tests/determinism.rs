@@ -37,7 +37,7 @@ fn run(threads: usize) -> Simulation {
                     equilibrium: None,
                 },
                 duration: 0.05,
-                stabilisation: StabilisationParams::default(),
+                stabilisation: StabilisationParams::geostatic(),
             },
             Stage {
                 name: "shake".into(),

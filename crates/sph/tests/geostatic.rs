@@ -29,7 +29,7 @@ fn gravity_column_settles_to_the_overburden_stress_and_stays_at_rest() {
                 equilibrium: Some(Equilibrium::default()),
             },
             duration: 5.0,
-            stabilisation: StabilisationParams::default(),
+            stabilisation: StabilisationParams::geostatic(),
         },
         Stage {
             name: "rest".into(),
@@ -110,7 +110,7 @@ fn a_failed_stress_update_reports_where_and_from_which_state() {
             equilibrium: None,
         },
         duration: 1.0,
-        stabilisation: StabilisationParams::default(),
+        stabilisation: StabilisationParams::geostatic(),
     }];
     let err = sim.run(&stages, &mut NoObserver).unwrap_err().to_string();
     println!("{err}");

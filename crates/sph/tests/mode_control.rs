@@ -1,5 +1,6 @@
 //! The particle-to-particle mode and its control (issue 15, theory.md 3.3): the V1 column on a
-//! compliant base with the artificial viscosity at 0.02 and the velocity diffusion, against the
+//! compliant base with the artificial viscosity at 0.02 and the velocity and stress diffusions,
+//! against the
 //! analytic layer response over a whole earthquake record and the transfer function of a pulse;
 //! the energy left in a matched column; the checkerboard content of the velocity and shear
 //! stress.
@@ -12,15 +13,16 @@ use geosph_sph::observer::NoObserver;
 use geosph_sph::stabilisation::StabilisationParams;
 use geosph_sph::stage::{Stage, StageKind};
 use geosph_sph::verification::{SiteColumn, dft_amplitude, layer_transfer, pulse_energy_with};
-use geosph_sph::{SideCondition, Simulation};
+use geosph_sph::{RunProgress, SideCondition, Simulation};
 
-/// The stabilisation under test: viscosity 0.02 (the issue's ceiling), velocity diffusion 0.1,
-/// no artificial stress (a gravity-free wave test, theory.md 3.2).
+/// The stabilisation under test: viscosity 0.02 (the issue's ceiling), velocity and stress
+/// diffusion 0.1, no artificial stress (a gravity-free wave test, theory.md 3.2).
 fn controlled() -> StabilisationParams {
     StabilisationParams {
         alpha: 0.02,
         artificial_stress: 0.0,
         velocity_diffusion: 0.1,
+        stress_diffusion: 0.1,
         ..StabilisationParams::default()
     }
 }
@@ -35,37 +37,26 @@ fn column_follows_the_layer_response_over_a_whole_record() {
     let acc = Accelerogram::read(&path, Format::At2, Units::G).unwrap();
     let record = process(&acc, &Processing::default()).unwrap();
     let duration = record.record_duration();
-    let respond = |stabilisation| {
-        SiteColumn::v1(stabilisation)
-            .respond(Motion::Record(record.clone()), duration, 0.005)
-            .unwrap()
-    };
-    let plain = respond(StabilisationParams {
-        velocity_diffusion: 0.0,
-        ..controlled()
-    });
-    let h = respond(controlled());
-    let (rms0, rms) = (plain.relative_rms_error(), h.relative_rms_error());
-    let (cv0, cv, ct) = (
-        plain.velocity_checkerboard.content(),
+    let h = SiteColumn::v1(controlled())
+        .respond(Motion::Record(record), duration, 0.005)
+        .unwrap();
+    let rms = h.relative_rms_error();
+    let (cv, ct) = (
         h.velocity_checkerboard.content(),
         h.shear_stress_checkerboard.content(),
     );
     println!(
-        "whole record: rms difference {:.2} % of the analytic ({:.2} % without the velocity diffusion); checkerboard content: velocity {cv:.2e} ({cv0:.2e} without), shear stress {ct:.2e}",
-        100.0 * rms,
-        100.0 * rms0
+        "whole record: rms difference {:.2} % of the analytic; checkerboard content: velocity {cv:.2e}, shear stress {ct:.2e}",
+        100.0 * rms
     );
-    // The issue asks for 5 % rms over the whole record; measured 5.02 % with the diffusion,
-    // 4.37 % without it (mostly the dispersion of the record's shortest waves, 10-20 Hz at
-    // 20-40 particles per wavelength): NOT met, by 0.02 points. What is asserted is the cost of
-    // the mode control, below one point of rms.
-    assert!(rms - rms0 < 0.01, "{rms0} -> {rms}");
-    // The issue's bound on the alternating part of the fields, 1e-3 of their energy, and a
-    // tenfold reduction of the velocity's (measured: 6.6e-6 against 6.0e-4; the shear stress
-    // 3.6e-4, which the velocity diffusion does not reach, against 1.2e-3).
+    // The issue's 5 % rms over the whole record (measured 4.07 %; 5.02 % with the velocity
+    // diffusion alone, 4.37 % with neither diffusion: what remains is mostly the dispersion of
+    // the record's shortest waves, 10-20 Hz at 20-40 particles per wavelength).
+    assert!(rms < 0.05, "{rms}");
+    // The issue's bound on the alternating part of the fields, 1e-3 of their energy
+    // (measured: velocity 5.7e-7, shear stress 1.3e-6; without the stress diffusion 6.6e-6 and
+    // 3.6e-4, with neither diffusion 6.0e-4 and 1.2e-3).
     assert!(cv < 1e-3 && ct < 1e-3, "{cv} {ct}");
-    assert!(10.0 * cv < cv0, "{cv0} -> {cv}");
 }
 
 /// Frequency and value of the largest sample of `y` within `[lo, hi]`.
@@ -96,12 +87,12 @@ fn transfer_function_peaks_with_the_mode_control() {
         let (f, peak) = largest(&freqs, &tf, fn_ - 0.4, fn_ + 0.4);
         println!("f{} = {f:.3} Hz ({fn_}), |H| = {peak:.3} ({amp:.3})", n + 1);
         // The issue's 1 % on the resonance frequencies, within the 0.005 Hz frequency grid
-        // (measured 0.4 % low). The peaks are NOT within the issue's 3 %: 4.68 and 4.51
-        // against 4.89 (-4.4 %, -7.8 %; -0.8 % and -2.5 % with the viscosity 0.1 alone), a
-        // cost of the diffusion next to the compliant base (theory.md 3.3); the bound is V1's
-        // 10 % (crates/sph/tests/seismic.rs).
+        // (measured 0.0 and -0.27 %), and its 3 % on the peaks: 4.885 and 4.851 against 4.889
+        // (-0.1 %, -0.8 %; -4.4 % and -7.8 % with the velocity diffusion alone, whose cost came
+        // from the alternating stress that the compliant base pumps and the stress diffusion
+        // removes at its source, theory.md 3.3).
         assert!((f / fn_ - 1.0).abs() < 0.01, "{f}");
-        assert!((peak / amp - 1.0).abs() < 0.10, "{peak}");
+        assert!((peak / amp - 1.0).abs() < 0.03, "{peak}");
     }
 }
 
@@ -118,9 +109,9 @@ fn matched_column_keeps_no_energy_after_the_pulse() {
         "energy left after the pulse: {:.2e} of the peak",
         late / peak
     );
-    // The issue asks for 1e-4: NOT met, measured 4.6e-4 (with the viscosity 0.1 and no
-    // diffusion: 3e-4). The bound is the V2 test's 1 % divided by ten.
-    assert!(late / peak < 1e-3, "{}", late / peak);
+    // The issue's 1e-4 (measured 2.6e-8; 4.6e-4 with the velocity diffusion alone, 3e-4 with
+    // the viscosity 0.1 and no diffusion).
+    assert!(late / peak < 1e-4, "{}", late / peak);
 }
 
 /// Kinetic energy of a periodic elastic block, 4 x 40 particles at 0.25 m, whose particles
@@ -156,6 +147,7 @@ fn the_velocity_diffusion_damps_the_alternating_mode_that_the_sums_cannot_see() 
         alpha: 0.0,
         artificial_stress: 0.0,
         velocity_diffusion: 0.0,
+        stress_diffusion: 0.0,
         ..StabilisationParams::default()
     };
     let free = alternating_mode_left(off);
@@ -174,4 +166,69 @@ fn the_velocity_diffusion_damps_the_alternating_mode_that_the_sums_cannot_see() 
     // 0.05 s the interior energy falls by e^-30; what is left (1.7e-3) sits in the rows next
     // to the base wall, whose dummies keep exciting it.
     assert!(damped < 0.05 * viscous.min(free), "{damped} {viscous}");
+}
+
+/// The rms shear stress of a periodic elastic block at rest, 4 x 40 particles at 0.25 m, whose
+/// particles are given a shear stress that alternates from row to row (10 kPa) a few steps into
+/// a dynamic stage (the diffusion acts on the change since the start of its window, theory.md
+/// 3.3), 0.05 s later, with `stabilisation`, over its initial value.
+fn alternating_stress_left(stabilisation: StabilisationParams) -> f64 {
+    let spec = block(4, 40, 0.25, SideCondition::Periodic, FIXED, 0.0, None);
+    let mut sim = Simulation::build(spec).unwrap();
+    let stages = [Stage {
+        name: "free".into(),
+        kind: StageKind::Dynamic { damping: 0.0 },
+        duration: 0.05,
+        stabilisation,
+    }];
+    let mut progress = RunProgress::default();
+    for _ in 0..5 {
+        sim.run_step(&stages, &mut progress, &mut NoObserver)
+            .unwrap();
+    }
+    {
+        let p = &mut sim.model_mut().particles;
+        for i in 0..p.n_real {
+            let row = (p.position[i].y / 0.25).floor() as i64;
+            p.stress[i].xy = if row % 2 == 0 { 1e4 } else { -1e4 };
+        }
+    }
+    while !sim
+        .run_step(&stages, &mut progress, &mut NoObserver)
+        .unwrap()
+    {}
+    let p = &sim.model().particles;
+    let n = p.n_real as f64;
+    (p.stress[..p.n_real]
+        .iter()
+        .map(|s| s.xy * s.xy)
+        .sum::<f64>()
+        / n)
+        .sqrt()
+        / 1e4
+}
+
+#[test]
+fn the_stress_diffusion_removes_the_alternating_stress_that_no_motion_shows() {
+    let velocity_only = StabilisationParams {
+        alpha: 0.1,
+        artificial_stress: 0.0,
+        velocity_diffusion: 0.1,
+        stress_diffusion: 0.0,
+        ..StabilisationParams::default()
+    };
+    let frozen = alternating_stress_left(velocity_only);
+    let diffused = alternating_stress_left(StabilisationParams {
+        stress_diffusion: 0.1,
+        ..velocity_only
+    });
+    println!(
+        "alternating shear stress left after 0.05 s: velocity terms only {frozen:.3}, with the stress diffusion 0.1 {diffused:.2e}"
+    );
+    // The alternating stress has no SPH divergence, so it drives no motion that the viscosity
+    // or the velocity diffusion could damp: it stays (frozen in, theory.md 3.3).
+    assert!(frozen > 0.5, "{frozen}");
+    // With the stress diffusion it goes: measured 0.043 of the rms left after 0.05 s (0.92
+    // without); the bound is a tenth of the frozen value.
+    assert!(diffused < 0.1 * frozen, "{frozen} -> {diffused}");
 }

@@ -30,7 +30,7 @@ fn stages() -> Vec<Stage> {
                 }),
             },
             duration: 0.3,
-            stabilisation: StabilisationParams::default(),
+            stabilisation: StabilisationParams::geostatic(),
         },
         Stage {
             name: "shake".into(),

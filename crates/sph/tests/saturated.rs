@@ -99,7 +99,7 @@ fn hydrostatic_rest() {
                 }),
             },
             duration: 5.0,
-            stabilisation: StabilisationParams::default(),
+            stabilisation: StabilisationParams::geostatic(),
         },
         Stage {
             name: "rest".into(),
@@ -140,7 +140,7 @@ fn undrained_loading_is_carried_by_the_water() {
             equilibrium: None,
         },
         duration: 0.3,
-        stabilisation: StabilisationParams::default(),
+        stabilisation: StabilisationParams::geostatic(),
     }];
     sim.run(&settle, &mut NoObserver).unwrap();
     let p0 = sim.model().particles.pore_pressure.clone();
@@ -280,7 +280,7 @@ fn a_dry_layer_over_saturated_soil_is_an_impermeable_interface() {
                 equilibrium: None,
             },
             duration: 0.3,
-            stabilisation: StabilisationParams::default(),
+            stabilisation: StabilisationParams::geostatic(),
         }];
         sim.run(&settle, &mut NoObserver).unwrap();
         let u0 = 10e3;

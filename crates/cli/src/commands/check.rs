@@ -8,7 +8,7 @@ use geosph_io::Plan;
 use geosph_io::plan::clearance::{self, MIN_WAVELENGTHS};
 use geosph_sph::Simulation;
 use geosph_sph::boundary::walls::Side;
-use geosph_sph::stage::{Stage, StageKind, StepMode};
+use geosph_sph::stage::{PorePressure, Stage, StageKind, StepMode};
 use std::path::Path;
 
 /// Cost of one (real + boundary) particle-step of an elastic model, measured on the quickstart
@@ -39,8 +39,19 @@ pub fn check(case: &Path, force: bool) -> Result<(), Failure> {
     }
     outln!("{}", time_step(&plan, &sim, dt));
     let mut steps_total = 0.0;
+    // A geostatic stage holds the pore pressure, so its step is the skeleton's (larger for
+    // saturated soil, theory.md 4.2).
+    let held = sim.model().time_step_limits_for(PorePressure::Hold);
+    let dt_held = match plan.model.settings.fixed_time_step {
+        Some(fixed) => fixed,
+        None => held.cfl.min(held.diffusion),
+    };
     for s in &plan.stages {
-        let steps = (s.duration / dt).ceil();
+        let stage_dt = match s.mode().pore_pressure {
+            PorePressure::Hold => dt_held,
+            PorePressure::Integrate => dt,
+        };
+        let steps = (s.duration / stage_dt).ceil();
         steps_total += steps;
         outln!("{}", stage(s, steps));
     }

@@ -177,6 +177,10 @@ pub struct Solver {
     /// it off.
     #[serde(default = "default_delta_v")]
     pub velocity_diffusion: f64,
+    /// Stress diffusion δ_σ (theory.md 3.3): removes the frozen-in particle-to-particle stress
+    /// mode; 0 switches it off.
+    #[serde(default = "default_delta_s")]
+    pub stress_diffusion: f64,
 }
 
 fn default_cfl() -> f64 {
@@ -200,6 +204,9 @@ fn default_delta_p() -> f64 {
 fn default_delta_v() -> f64 {
     StabilisationParams::default().velocity_diffusion
 }
+fn default_delta_s() -> f64 {
+    StabilisationParams::default().stress_diffusion
+}
 
 impl Default for Solver {
     fn default() -> Self {
@@ -212,6 +219,7 @@ impl Default for Solver {
             artificial_stress: default_eps_as(),
             pore_pressure_diffusion: default_delta_p(),
             velocity_diffusion: default_delta_v(),
+            stress_diffusion: default_delta_s(),
         }
     }
 }
@@ -595,6 +603,8 @@ pub struct StageSpec {
     pub pore_pressure_diffusion: Option<f64>,
     /// Velocity diffusion δ_v in this stage (default: `[solver]`).
     pub velocity_diffusion: Option<f64>,
+    /// Stress diffusion δ_σ in this stage (default: `[solver]`).
+    pub stress_diffusion: Option<f64>,
 }
 
 /// Stage kinds.
@@ -763,14 +773,16 @@ mod tests {
                 case.solver.artificial_viscosity_quadratic,
                 case.solver.artificial_stress,
                 case.solver.pore_pressure_diffusion,
-                case.solver.velocity_diffusion
+                case.solver.velocity_diffusion,
+                case.solver.stress_diffusion
             ),
             (
                 stab.alpha,
                 stab.beta,
                 stab.artificial_stress,
                 stab.pore_pressure_diffusion,
-                stab.velocity_diffusion
+                stab.velocity_diffusion,
+                stab.stress_diffusion
             )
         );
     }

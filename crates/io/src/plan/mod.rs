@@ -222,6 +222,7 @@ fn solver(ctx: &Ctx<'_>, s: &Solver) -> Result<(f64, StabilisationParams), Input
         pore_pressure_diffusion: ctx
             .non_negative(sk("pore_pressure_diffusion"), s.pore_pressure_diffusion)?,
         velocity_diffusion: ctx.non_negative(sk("velocity_diffusion"), s.velocity_diffusion)?,
+        stress_diffusion: ctx.non_negative(sk("stress_diffusion"), s.stress_diffusion)?,
     };
     Ok((cfl, default_stab))
 }

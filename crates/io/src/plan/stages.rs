@@ -54,6 +54,17 @@ pub(super) fn stages(
                 Some(d) => ctx.non_negative(sk("velocity_diffusion"), d)?,
                 None => default_stab.velocity_diffusion,
             },
+            // `[solver] stress_diffusion` is for dynamic stages: in a geostatic stage the
+            // change of the stress is the static field being built, and diffusing it would
+            // keep the slope from settling (theory.md 3.3). A geostatic stage diffuses only
+            // when its own `stress_diffusion` says so.
+            stress_diffusion: match st.stress_diffusion {
+                Some(d) => ctx.non_negative(sk("stress_diffusion"), d)?,
+                None if st.kind == StageKindSpec::Geostatic => {
+                    StabilisationParams::geostatic().stress_diffusion
+                }
+                None => default_stab.stress_diffusion,
+            },
             beta: default_stab.beta,
         };
         // The re-equilibration with the real models that follows a geostatic stage with the

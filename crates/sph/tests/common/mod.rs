@@ -251,7 +251,7 @@ pub fn stages(shake: f64) -> [Stage; 2] {
                 equilibrium: None,
             },
             duration: 0.5,
-            stabilisation: StabilisationParams::default(),
+            stabilisation: StabilisationParams::geostatic(),
         },
         Stage {
             name: "shake".into(),
