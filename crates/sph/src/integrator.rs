@@ -287,7 +287,7 @@ impl Model {
     /// The limits of eq. 27 for a step that treats the pore pressure as `pore_pressure` says.
     /// With [`PorePressure::Hold`] (geostatic stage, theory.md 7.1) the water neither stiffens
     /// the mixture nor diffuses: its pressure is a prescribed load, so only the skeleton's
-    /// P wave limits the step (about ten times fewer steps for a saturated sand).
+    /// P wave limits the step (about three times fewer steps for a saturated sand).
     pub fn time_step_limits_for(&self, pore_pressure: PorePressure) -> TimeStepLimits {
         let water = match pore_pressure {
             PorePressure::Integrate => self.settings.water,
@@ -453,8 +453,9 @@ impl Model {
 /// state alone, theory.md 7.2) and the Jaumann rotation. The sign flips here, the one place
 /// (theory.md 0.2). With `diffusion` (the stress diffusion's rate, theory.md 3.3) the model
 /// also receives the elastic strain that produces `diffusion · dt`, with its current tangent
-/// moduli; the particle's strain stays the kinematic one. Returns the failed update of the lowest-numbered particle, if any: its
-/// index, the error, and the stress and strain increment it started from.
+/// moduli; the particle's strain stays the kinematic one. Returns the failed update of the
+/// lowest-numbered particle, if any: its index, the error, and the stress and the strain
+/// increment the model was given.
 fn constitutive_update(
     p: &mut Particles,
     materials: &[Material],
@@ -515,7 +516,7 @@ fn constitutive_update(
                     model.update(&mut sc, state, &sign::to_model(de_model))
                 };
                 *stress = sign::from_model(sc) + start.jaumann_increment(k.spin, dt);
-                result.err().map(|e| (i, e, start, de))
+                result.err().map(|e| (i, e, start, de_model))
             },
         )
         .reduce_with(|a, b| match (a, b) {
