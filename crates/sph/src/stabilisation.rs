@@ -42,8 +42,8 @@ impl Default for StabilisationParams {
 }
 
 impl StabilisationParams {
-    /// The defaults of a geostatic stage: as [`Default`] with the stress diffusion off (its
-    /// change of the stress is the static field being built, theory.md 3.3).
+    /// The defaults of a geostatic stage: as [`Default`] with the stress diffusion off (it
+    /// would diffuse the static field being built, theory.md 3.3).
     pub fn geostatic() -> Self {
         StabilisationParams {
             stress_diffusion: 0.0,

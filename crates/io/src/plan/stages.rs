@@ -54,10 +54,9 @@ pub(super) fn stages(
                 Some(d) => ctx.non_negative(sk("velocity_diffusion"), d)?,
                 None => default_stab.velocity_diffusion,
             },
-            // `[solver] stress_diffusion` is for dynamic stages: in a geostatic stage the
-            // change of the stress is the static field being built, and diffusing it would
-            // keep the slope from settling (theory.md 3.3). A geostatic stage diffuses only
-            // when its own `stress_diffusion` says so.
+            // `[solver] stress_diffusion` is for dynamic stages: in a geostatic stage it would
+            // diffuse the static field being built and keep a slope from settling (theory.md
+            // 3.3). A geostatic stage diffuses only when its own `stress_diffusion` says so.
             stress_diffusion: match st.stress_diffusion {
                 Some(d) => ctx.non_negative(sk("stress_diffusion"), d)?,
                 None if st.kind == StageKindSpec::Geostatic => {
