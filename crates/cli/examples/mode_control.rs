@@ -6,8 +6,10 @@
 //! Run: `cargo run --release --example mode_control -- <record.AT2> [alpha:delta_v[:delta_s] ...]`
 
 use geosph_motion::{Accelerogram, Format, Motion, Processing, Units, process};
-use geosph_sph::stabilisation::StabilisationParams;
 use geosph_sph::verification::SiteColumn;
+
+#[path = "common/coefficients.rs"]
+mod coefficients;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
@@ -15,16 +17,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let acc = Accelerogram::read(&path, Format::At2, Units::G)?;
     let record = process(&acc, &Processing::default())?;
     let duration = record.record_duration() + 2.0;
-    let settings: Vec<(f64, f64, f64)> = {
-        let mut given = Vec::new();
-        for a in args {
-            let f: Vec<&str> = a.split(':').collect();
-            if f.len() < 2 || f.len() > 3 {
-                return Err(format!("`{a}`: expected alpha:delta_v[:delta_s]").into());
-            }
-            let delta_s = f.get(2).map_or(Ok(0.0), |s| s.parse())?;
-            given.push((f[0].parse()?, f[1].parse()?, delta_s));
-        }
+    let settings: Vec<coefficients::Coefficients> = {
+        let given = args
+            .map(|a| coefficients::parse(&a))
+            .collect::<Result<Vec<_>, _>>()?;
         if given.is_empty() {
             vec![
                 (0.1, 0.0, 0.0),
@@ -37,14 +33,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             given
         }
     };
-    for (alpha, delta_v, delta_s) in settings {
-        let column = SiteColumn::v1(StabilisationParams {
-            alpha,
-            artificial_stress: 0.0,
-            velocity_diffusion: delta_v,
-            stress_diffusion: delta_s,
-            ..StabilisationParams::default()
-        });
+    for c in settings {
+        let (alpha, delta_v, delta_s) = c;
+        let column = SiteColumn::v1(coefficients::stabilisation(c));
         let t = std::time::Instant::now();
         let h = column.respond(Motion::Record(record.clone()), duration, 0.005)?;
         let peak = h.analytic.iter().fold(0.0f64, |m, v| m.max(v.abs()));

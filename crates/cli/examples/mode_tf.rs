@@ -5,24 +5,16 @@
 //! Run: `cargo run --release --example mode_tf -- [alpha:delta_v[:delta_s] ...]`
 
 use geosph_motion::{Motion, Ricker};
-use geosph_sph::stabilisation::StabilisationParams;
 use geosph_sph::verification::{SiteColumn, dft_amplitude, layer_transfer};
+
+#[path = "common/coefficients.rs"]
+mod coefficients;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     for a in std::env::args().skip(1) {
-        let f: Vec<&str> = a.split(':').collect();
-        if f.len() < 2 || f.len() > 3 {
-            return Err("expected alpha:delta_v[:delta_s]".into());
-        }
-        let (alpha, delta_v): (f64, f64) = (f[0].parse()?, f[1].parse()?);
-        let delta_s: f64 = f.get(2).map_or(Ok(0.0), |s| s.parse())?;
-        let column = SiteColumn::v1(StabilisationParams {
-            alpha,
-            artificial_stress: 0.0,
-            velocity_diffusion: delta_v,
-            stress_diffusion: delta_s,
-            ..StabilisationParams::default()
-        });
+        let c = coefficients::parse(&a)?;
+        let (alpha, delta_v, delta_s) = c;
+        let column = SiteColumn::v1(coefficients::stabilisation(c));
         let ricker = Ricker::new(0.01, 8.0);
         let h = column.respond(Motion::Ricker(ricker), 10.0, 0.005)?;
         let freqs: Vec<f64> = (0..=3000).map(|k| 0.2 + k as f64 * 0.005).collect();
