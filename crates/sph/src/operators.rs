@@ -13,11 +13,11 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Below this `|det L⁻¹|` a particle's neighbourhood is too sparse or one-sided to invert the
 /// correction matrix; it falls back to `L = I` (theory.md 1.5, safeguard).
-pub(crate) const CORRECTION_DET_MIN: f64 = 0.1;
+const CORRECTION_DET_MIN: f64 = 0.1;
 
 /// The correction matrix `L = M⁻¹` of a neighbourhood sum `M = Σ_j V_j ∇_i W_ij ⊗ x_ji`, or
 /// `None` where the neighbourhood is too sparse or one-sided to invert (theory.md 1.5).
-fn invert_correction(m: &Mat2) -> Option<Mat2> {
+pub(crate) fn invert_correction(m: &Mat2) -> Option<Mat2> {
     (m.det().abs() >= CORRECTION_DET_MIN)
         .then(|| m.inverse())
         .flatten()

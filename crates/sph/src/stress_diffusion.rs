@@ -23,6 +23,7 @@
 //! Gather-style like every operator: particle `i` writes only its own entry.
 
 use crate::neighbours::PairList;
+use crate::operators::invert_correction;
 use geosph_core::vec2::Mat2;
 use geosph_core::{Sym3, Vec2};
 use rayon::prelude::*;
@@ -49,13 +50,8 @@ impl StressGradient {
     }
 }
 
-/// Below this `|det L⁻¹|` the same-material neighbourhood is too sparse or one-sided for an
-/// exact linear gradient: no diffusion there (as theory.md 1.5's safeguard).
-const DET_MIN: f64 = crate::operators::CORRECTION_DET_MIN;
-
 /// Largest departure of an entry of the moment matrix `M = Σ_j V_j ∇_i W_ij ⊗ x_ji` over all
-/// neighbours from the identity for a complete support (the first row under a free surface
-/// departs by about 0.3).
+/// neighbours from the identity for a complete support (one that no free surface cuts).
 const COMPLETE: f64 = 0.05;
 
 /// The gradient of the effective stress of each real particle over its real neighbours of the
@@ -103,8 +99,9 @@ pub(crate) fn stress_gradient(
                 && (all.m[1][1] - 1.0).abs() < COMPLETE
                 && all.m[0][1].abs() < COMPLETE
                 && all.m[1][0].abs() < COMPLETE;
-            *out = (complete && m.det().abs() >= DET_MIN)
-                .then(|| m.inverse())
+            // The same safeguard as the solver's correction matrix (theory.md 1.5).
+            *out = complete
+                .then(|| invert_correction(&m))
                 .flatten()
                 .map(|l| StressGradient {
                     xx: l.mul_vec(gxx),
