@@ -252,3 +252,19 @@ fn saturated_material_needs_water_permeability_and_void_ratio() {
         &["only used by a saturated material"],
     );
 }
+
+#[test]
+fn a_volume_guard_of_one_or_less_is_refused() {
+    // A factor of 1 or less would stop every saturated run at its first step.
+    let t = format!("{GOOD}\n[guards]\nmax_volume_ratio = 0.8\n");
+    let e = err(&t);
+    assert_at(
+        &e,
+        &t,
+        "max_volume_ratio",
+        &["max_volume_ratio", "above 1", "0.8"],
+    );
+    let ok = format!("{GOOD}\n[guards]\nmax_volume_ratio = 0.0\n");
+    let plan = from_text(&ok, Path::new("case.toml"), Path::new("."), "case").unwrap();
+    assert_eq!(plan.model.guards.max_volume_ratio, 0.0);
+}

@@ -27,6 +27,10 @@ pub struct Guards {
     /// total vertical stress at the reference plus the atmospheric pressure (–); 0 switches it
     /// off. See [`DEFAULT_MAX_PORE_PRESSURE_RATIO`].
     pub max_pore_pressure_ratio: f64,
+    /// Largest admissible change of a saturated particle's volume, as a factor either way
+    /// relative to its material's initial porosity (–); 0 switches it off. See
+    /// [`DEFAULT_MAX_VOLUME_RATIO`].
+    pub max_volume_ratio: f64,
 }
 
 /// Default speed limit, m/s.
@@ -41,6 +45,15 @@ pub const DEFAULT_DOMAIN_MARGIN: f64 = 1.0;
 /// water cavitates at about −p_atm; ten times the sum is beyond anything physical (the 1.25 m
 /// run reached ±2 to 10 MPa under 7 kPa of overburden).
 pub const DEFAULT_MAX_PORE_PRESSURE_RATIO: f64 = 10.0;
+/// Default volume-change limit (–): a saturated particle whose volume, from its porosity with
+/// incompressible grains, `V/V_0 = (1 − n_0)/(1 − n)`, has grown or shrunk by more than a factor
+/// 2. The loosest and densest packings of a sand span a factor of about 1.4 in volume, and an
+/// earthquake does not halve or double a clay's volume; a particle past that is no longer soil.
+/// A drained-surface particle of liquefied sand that has swollen into a water pocket is what
+/// it catches: in the 1.25 m lateral spread before the velocity diffusion, such pockets in
+/// front of the toe (porosity 0.75 to 0.999) were buried by the advancing toe, took −10 to
+/// −98 MPa of pore pressure and threw their neighbours to 100 m/s (theory.md 2.9, decision 65).
+pub const DEFAULT_MAX_VOLUME_RATIO: f64 = 2.0;
 /// Atmospheric pressure, Pa: the additive floor of the pore-pressure guard.
 pub const ATMOSPHERIC_PRESSURE: f64 = 101_325.0;
 
@@ -56,6 +69,9 @@ pub struct GuardThresholds {
     pub min_time_step_ratio: f64,
     /// Largest |excess pore pressure| over (σ_v0 + p_atm) (–); 0 switches the guard off.
     pub max_pore_pressure_ratio: f64,
+    /// Largest volume change of a saturated particle, as a factor either way (–); 0 switches
+    /// the guard off.
+    pub max_volume_ratio: f64,
 }
 
 impl Default for GuardThresholds {
@@ -65,6 +81,7 @@ impl Default for GuardThresholds {
             domain_margin: DEFAULT_DOMAIN_MARGIN,
             min_time_step_ratio: DEFAULT_MIN_TIME_STEP_RATIO,
             max_pore_pressure_ratio: DEFAULT_MAX_PORE_PRESSURE_RATIO,
+            max_volume_ratio: DEFAULT_MAX_VOLUME_RATIO,
         }
     }
 }
@@ -79,6 +96,7 @@ impl Guards {
             min_time_step_ratio: thresholds.min_time_step_ratio,
             model_box: (min, max),
             max_pore_pressure_ratio: thresholds.max_pore_pressure_ratio,
+            max_volume_ratio: thresholds.max_volume_ratio,
         }
         .with_margin(thresholds.domain_margin)
     }
@@ -125,6 +143,8 @@ pub enum Quantity {
     TimeStep,
     /// An excess pore pressure beyond [`Guards::max_pore_pressure_ratio`].
     PorePressure,
+    /// A saturated particle's volume changed beyond [`Guards::max_volume_ratio`].
+    Volume,
 }
 
 /// One offending particle.
@@ -137,7 +157,7 @@ pub struct Offender {
     /// Material name.
     pub material: String,
     /// The offending value (speed in m/s, distance outside the bounds in m, excess pore
-    /// pressure in Pa, NaN otherwise).
+    /// pressure in Pa, volume ratio V/V_0, NaN otherwise).
     pub value: f64,
 }
 
@@ -171,6 +191,7 @@ impl std::fmt::Display for Violation {
             Quantity::OutOfBounds => "particles leaving the domain".into(),
             Quantity::TimeStep => "collapsing time step".into(),
             Quantity::PorePressure => "unphysical pore pressure".into(),
+            Quantity::Volume => "unphysical volume change".into(),
         };
         write!(
             f,
@@ -192,6 +213,7 @@ impl std::fmt::Display for Violation {
                 Quantity::Speed => write!(f, ": speed {:.4e} m/s", o.value)?,
                 Quantity::OutOfBounds => write!(f, ": {:.4e} m outside", o.value)?,
                 Quantity::PorePressure => write!(f, ": excess pore pressure {:.4e} Pa", o.value)?,
+                Quantity::Volume => write!(f, ": volume {:.3} times its initial one", o.value)?,
                 _ => {}
             }
         }
@@ -207,6 +229,8 @@ enum Finding {
     OutOfBounds(f64),
     /// Excess pore pressure, Pa, and how many times the limit it is.
     PorePressure(f64, f64),
+    /// Volume ratio V/V_0, and how many times the limit it is (as a factor either way).
+    Volume(f64, f64),
 }
 
 impl Guards {
@@ -255,6 +279,16 @@ impl Guards {
                     return Some(Finding::PorePressure(excess, excess.abs() / limit));
                 }
             }
+            if g.max_volume_ratio > 0.0 && p.hydraulic[i] == Hydraulic::Saturated {
+                if let Some(sat) = &model.materials[p.material[i] as usize].saturated {
+                    // Grains are incompressible: (1 − n) V is the particle's grain volume.
+                    let ratio = (1.0 - sat.initial_porosity) / (1.0 - p.porosity[i]);
+                    let factor = ratio.max(1.0 / ratio);
+                    if factor > g.max_volume_ratio {
+                        return Some(Finding::Volume(ratio, factor / g.max_volume_ratio));
+                    }
+                }
+            }
             None
         };
         // Cheap first pass: is anything wrong at all?
@@ -283,18 +317,22 @@ impl Guards {
             Finding::Speed(_) => 1,
             Finding::OutOfBounds(_) => 2,
             Finding::PorePressure(..) => 3,
+            Finding::Volume(..) => 4,
         };
         let (quantity, limit, worst, count) = if let Some(top) =
             findings.iter().map(|(_, f)| rank(f)).min()
         {
             findings.retain(|(_, f)| rank(f) == top);
             let value = |f: &Finding| match f {
-                Finding::Speed(v) | Finding::OutOfBounds(v) | Finding::PorePressure(v, _) => *v,
+                Finding::Speed(v)
+                | Finding::OutOfBounds(v)
+                | Finding::PorePressure(v, _)
+                | Finding::Volume(v, _) => *v,
                 Finding::NonFinite(_) => f64::NAN,
             };
             // Worst first (for the pore pressure: the largest multiple of its limit).
             let severity = |f: &Finding| match f {
-                Finding::PorePressure(_, r) => *r,
+                Finding::PorePressure(_, r) | Finding::Volume(_, r) => *r,
                 other => value(other),
             };
             findings.sort_by(|a, b| severity(&b.1).total_cmp(&severity(&a.1)));
@@ -317,6 +355,15 @@ impl Guards {
                         "|excess| above {} times the total vertical stress at the start of \
                          shaking plus the atmospheric pressure, [guards] max_pore_pressure_ratio",
                         g.max_pore_pressure_ratio
+                    ),
+                ),
+                Finding::Volume(..) => (
+                    Quantity::Volume,
+                    format!(
+                        "a saturated particle's volume changed by more than a factor {} from its \
+                         material's initial porosity (grains incompressible), [guards] \
+                         max_volume_ratio",
+                        g.max_volume_ratio
                     ),
                 ),
             };

@@ -77,6 +77,34 @@ fn tripped(fault: impl FnOnce(&mut Simulation)) -> (geosph_sph::guard::Violation
     (v, id)
 }
 
+/// The block with its material saturated at an initial porosity of 0.4 and a volume guard of
+/// `limit`, after one step, with particle 17 saturated at porosity `n`: the guards' verdict.
+fn swollen(limit: f64, n: f64) -> Result<(), geosph_sph::guard::Violation> {
+    let mut spec = block();
+    spec.guards.max_volume_ratio = limit;
+    spec.materials[0].saturated = Some(geosph_sph::material::Saturation::from_mixture(
+        1e-4,
+        2000.0,
+        0.4 / 0.6,
+        1000.0,
+    ));
+    spec.settings.water = Some(geosph_sph::material::Water {
+        bulk_modulus: 2.2e9,
+        unit_weight: 9810.0,
+        density: 1000.0,
+        table: 5.0,
+        drained_surface: true,
+        inertial_seepage: true,
+    });
+    let mut sim = Simulation::build(spec).unwrap();
+    sim.run_step(&shaking(1.0), &mut RunProgress::default(), &mut NoObserver)
+        .unwrap();
+    let p = &mut sim.model_mut().particles;
+    p.hydraulic[17] = geosph_sph::particles::Hydraulic::Saturated;
+    p.porosity[17] = n;
+    sim.check_guards(1e-4)
+}
+
 #[test]
 fn each_guard_trips_on_its_fault_and_names_the_particle() {
     let (v, id) = tripped(|s| s.model_mut().particles.velocity_half[17] = Vec2::new(0.0, 250.0));
@@ -125,6 +153,31 @@ fn each_guard_trips_on_its_fault_and_names_the_particle() {
     p.pore_pressure[17] = 10e3 + 9.0 * (30e3 + geosph_sph::guard::ATMOSPHERIC_PRESSURE);
     sim.check_guards(1e-4)
         .expect("9 times the limit's base passes");
+
+    // A saturated particle whose porosity rose from its material's 0.4 to 0.75: its volume
+    // grew by (1 − 0.4)/(1 − 0.75) = 2.4, beyond the default factor 2; 0.68 (1.875) passes.
+    let v = swollen(2.0, 0.75).unwrap_err();
+    assert_eq!(v.quantity, Quantity::Volume);
+    assert_eq!(v.count, 1);
+    assert!(
+        (v.worst[0].value - 2.4).abs() < 1e-9,
+        "{}",
+        v.worst[0].value
+    );
+    assert!(v.to_string().contains("unphysical volume change"), "{v}");
+    assert!(v.to_string().contains("max_volume_ratio"), "{v}");
+    swollen(2.0, 0.68).expect("a volume factor of 1.875 passes the default 2");
+    // Shrinking counts too: n = 0.05 is a volume 0.6/0.95 = 0.632 of the initial one, a factor
+    // 1.58, caught by a limit of 1.5 (no porosity can shrink a particle of n_0 = 0.4 by the
+    // default factor 2: even n = 0 is a factor 1.67). 0 switches the guard off.
+    let v = swollen(1.5, 0.05).unwrap_err();
+    assert_eq!(v.quantity, Quantity::Volume);
+    assert!(
+        (v.worst[0].value - 0.6 / 0.95).abs() < 1e-9,
+        "{}",
+        v.worst[0].value
+    );
+    swollen(0.0, 0.95).expect("the guard is off");
 
     // A collapsed time step: a millionth of the first one.
     let mut sim = Simulation::build(block()).unwrap();

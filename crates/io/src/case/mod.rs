@@ -71,6 +71,10 @@ pub struct GuardsSpec {
     /// of shaking plus the atmospheric pressure (default 10; 0 switches it off).
     #[serde(default = "default_max_pore_pressure_ratio")]
     pub max_pore_pressure_ratio: f64,
+    /// Largest change of a saturated particle's volume (from its porosity, grains
+    /// incompressible), as a factor either way (default 2; 0 switches it off).
+    #[serde(default = "default_max_volume_ratio")]
+    pub max_volume_ratio: f64,
 }
 
 fn default_max_speed() -> f64 {
@@ -85,6 +89,9 @@ fn default_min_time_step_ratio() -> f64 {
 fn default_max_pore_pressure_ratio() -> f64 {
     geosph_sph::guard::DEFAULT_MAX_PORE_PRESSURE_RATIO
 }
+fn default_max_volume_ratio() -> f64 {
+    geosph_sph::guard::DEFAULT_MAX_VOLUME_RATIO
+}
 
 impl Default for GuardsSpec {
     fn default() -> Self {
@@ -93,6 +100,7 @@ impl Default for GuardsSpec {
             domain_margin: default_domain_margin(),
             min_time_step_ratio: default_min_time_step_ratio(),
             max_pore_pressure_ratio: default_max_pore_pressure_ratio(),
+            max_volume_ratio: default_max_volume_ratio(),
         }
     }
 }

@@ -227,6 +227,21 @@ fn solver(ctx: &Ctx<'_>, s: &Solver) -> Result<(f64, StabilisationParams), Input
     Ok((cfl, default_stab))
 }
 
+/// `[guards] max_volume_ratio`: 0 (off) or a factor above 1 (a factor of 1 or less would stop
+/// every run at its first step).
+fn volume_ratio(ctx: &Ctx<'_>, v: f64) -> Result<f64, InputError> {
+    let path = KeyPath::root("guards").key("max_volume_ratio");
+    let v = ctx.non_negative(path.clone(), v)?;
+    if v == 0.0 || v > 1.0 {
+        Ok(v)
+    } else {
+        Err(ctx.err(
+            path,
+            format!("a volume factor must be above 1 (or 0 to switch the guard off), found {v}"),
+        ))
+    }
+}
+
 /// `[guards]`.
 fn guards(ctx: &Ctx<'_>, g: &GuardsSpec) -> Result<GuardThresholds, InputError> {
     let gk = |k: &str| KeyPath::root("guards").key(k);
@@ -248,6 +263,7 @@ fn guards(ctx: &Ctx<'_>, g: &GuardsSpec) -> Result<GuardThresholds, InputError> 
         )?,
         max_pore_pressure_ratio: ctx
             .non_negative(gk("max_pore_pressure_ratio"), g.max_pore_pressure_ratio)?,
+        max_volume_ratio: volume_ratio(ctx, g.max_volume_ratio)?,
     };
     Ok(guards)
 }
