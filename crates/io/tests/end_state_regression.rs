@@ -21,6 +21,10 @@
 //!   and the slope, whose geostatic stages now take 3,078 / 1,093 and 1,539 / 1,539 steps; the
 //!   dry quickstart is unchanged). The optional stress diffusion, off by default, leaves all
 //!   three unchanged.
+//! - issue 15: each particle carries the water a drained surface has let out (ponded water,
+//!   theory.md 2.9, decision 65), a new column that the default `surface_exchange =
+//!   "hydrostatic"` leaves at zero: the states only gain 8 bytes per particle. Encoded without
+//!   that column, all three digests are the ones recorded before it (checked).
 //!
 //! The three runs:
 //! - the built-in quickstart (layered elastic slope, free-field sides, compliant base, Ricker
@@ -275,7 +279,7 @@ fn quickstart_end_state_is_bitwise_unchanged() {
     check(
         "quickstart",
         end_state(&quickstart(), "quickstart"),
-        (0x95a7_e800_d4e0_da29, 1_090_640, &[2462, 2463]),
+        (0x1bff_e3c2_516d_ff7f, 1_127_000, &[2462, 2463]),
     );
 }
 
@@ -284,7 +288,7 @@ fn saturated_sanisand_sf_column_end_state_is_bitwise_unchanged() {
     check(
         "column",
         end_state(&saturated_column(), "column"),
-        (0x72f5_bd12_294b_7b69, 23_808, &[3078, 1093, 17445]),
+        (0x5f0a_c242_88ef_b83d, 24_424, &[3078, 1093, 17445]),
     );
 }
 
@@ -293,6 +297,6 @@ fn saturated_free_field_slope_end_state_is_bitwise_unchanged() {
     check(
         "slope",
         end_state(&saturated_slope(), "slope"),
-        (0x1e25_3fa5_8565_b20c, 187_508, &[1539, 1539, 7014]),
+        (0xd492_e165_d785_5f7b, 192_500, &[1539, 1539, 7014]),
     );
 }

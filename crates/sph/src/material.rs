@@ -77,6 +77,21 @@ pub struct Water {
     pub drained_surface: bool,
     /// Include the inertial seepage term A of eq. 17 (default true).
     pub inertial_seepage: bool,
+    /// How a drained free surface exchanges water with the outside (theory.md 2.9).
+    pub surface_exchange: SurfaceExchange,
+}
+
+/// How a drained free surface exchanges water with the outside (theory.md 2.9, decision 65).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum SurfaceExchange {
+    /// The seed's rule: surface particles are held at the hydrostatic pressure, so water
+    /// leaves and enters them freely.
+    #[default]
+    Hydrostatic,
+    /// Surface particles integrate (17) and exchange water with the surface through a Darcy
+    /// link of half a smoothing length; what leaves stays ponded on the surface, and only that
+    /// can come back.
+    Darcy,
 }
 
 impl Water {

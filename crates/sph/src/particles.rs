@@ -56,6 +56,8 @@ pub struct Particles {
     pub vertical_stress_ref: Vec<f64>,
     /// Porosity n (–).
     pub porosity: Vec<f64>,
+    /// Water a drained-surface particle has let out and may take back (volumetric strain).
+    pub surface_water: Vec<f64>,
     /// Role in the pore-water flow.
     pub hydraulic: Vec<Hydraulic>,
     /// External force per unit thickness (surface loads lumped on particles), N/m.
@@ -92,6 +94,7 @@ macro_rules! particle_columns {
             pore_pressure_ref,
             vertical_stress_ref,
             porosity,
+            surface_water,
             hydraulic,
             external_force,
             volume,
@@ -164,6 +167,7 @@ impl Particles {
         self.pore_pressure_ref.push(0.0);
         self.vertical_stress_ref.push(0.0);
         self.porosity.push(0.0);
+        self.surface_water.push(0.0);
         self.hydraulic.push(Hydraulic::Dry);
         self.external_force.push(Vec2::ZERO);
         self.volume.push(volume);

@@ -14,7 +14,7 @@
 //! boundaries) take the ghost head `h_j = h_i` (theory.md 2.8): no flow across the pair, while
 //! they still count in `K_i`, `L_i` and the correction sum.
 
-use crate::material::{Material, Water};
+use crate::material::{Material, SurfaceExchange, Water};
 use crate::neighbours::PairList;
 use crate::operators::Kinematics;
 use crate::particles::{Hydraulic, Particles};
@@ -67,6 +67,11 @@ pub(crate) struct PorePressureInputs<'a> {
     pub head_gradient: &'a [Vec2],
     /// Skeleton P-wave speed of each particle (c_φ of eq. 26), m/s.
     pub sound_speed: &'a [f64],
+    /// Shepard sum of each particle (free-surface detection, 1.4).
+    pub kernel_sum: &'a [f64],
+    /// Drained free surfaces exchange water through a Darcy link
+    /// ([`SurfaceExchange::Darcy`]): their particles' own rates are used.
+    pub surface_link: bool,
 }
 
 /// Writes dp_w/dt (Pa/s) of each real particle into `out` (zero for non-saturated ones).
@@ -143,12 +148,24 @@ pub(crate) fn rates(inp: &PorePressureInputs<'_>, out: &mut [f64]) {
             let li = &inp.correction[i];
             let grad_h = li.mul_vec(grad);
             let kn = inp.laplacian_norm[i];
-            let darcy = if kn > 0.0 {
+            // A drained-surface particle exchanges water with its neighbours through the
+            // pairwise (conservative) form of (9): its missing support is the surface, through
+            // which the soil side carries no flux (what crosses it is handled in `advance`).
+            // The corrected form is exact for a linear head but is not a flux balance there:
+            // a uniform upward gradient would leave the particle's water budget unchanged.
+            let at_surface = inp.surface_link && inp.kernel_sum[i] < FREE_SURFACE_KERNEL_SUM;
+            let darcy = if at_surface {
+                2.0 * pair_sum
+            } else if kn > 0.0 {
                 2.0 / kn * (pair_sum - ki * grad_h.dot(corr))
             } else {
                 0.0
             };
-            let accel = if inp.inertial && inp.gravity > 0.0 {
+            // The inertial seepage term is left out on the surface, where its one-sided sum
+            // is not small (it drove the top row of V6 into ±0.4 m/s oscillations).
+            let accel = if at_surface {
+                0.0
+            } else if inp.inertial && inp.gravity > 0.0 {
                 let (m, l) = (&inertial.m, &li.m);
                 (m[0][0] * l[0][0] + m[0][1] * l[0][1] + m[1][0] * l[1][0] + m[1][1] * l[1][1])
                     / inp.gravity
@@ -213,8 +230,9 @@ pub(crate) fn permeabilities(p: &Particles, materials: &[Material], out: &mut [f
 
 /// Advances the pore pressure (eq. 17) and the porosity (eq. 20) of the real particles over
 /// `dt`, then applies the hydraulic conditions: hydrostatic everywhere when `hold` (the
-/// geostatic stage), else hydrostatic on drained free surfaces (theory.md 2.9). The rates go
-/// through `work.pore_pressure_rate`.
+/// geostatic stage), else the exchange of drained free surfaces with the outside
+/// ([`drained_surface_exchange`], theory.md 2.9). The rates go through
+/// `work.pore_pressure_rate`.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn advance(
     particles: &mut Particles,
@@ -250,6 +268,8 @@ pub(crate) fn advance(
             h,
             head_gradient: &[],
             sound_speed: work.momentum.sound_speed(),
+            kernel_sum: &work.kernel_sum,
+            surface_link: water.drained_surface && water.surface_exchange == SurfaceExchange::Darcy,
         };
         if diffusion > 0.0 {
             head_gradient.resize(n_real, Vec2::ZERO);
@@ -264,22 +284,88 @@ pub(crate) fn advance(
     let rate = &work.pore_pressure_rate;
     let surface = &work.kernel_sum;
     let drained = water.drained_surface;
+    let linked = water.surface_exchange == SurfaceExchange::Darcy;
+    // The water that crosses a drained surface (theory.md 2.9, decision 65).
+    let link = surface_conductance(h);
+    let perm = &work.permeability;
     p.pore_pressure[..n_real]
         .par_iter_mut()
         .zip(p.porosity[..n_real].par_iter_mut())
+        .zip(p.surface_water[..n_real].par_iter_mut())
         .zip(p.hydraulic[..n_real].par_iter())
         .zip(p.position[..n_real].par_iter())
         .with_min_len(crate::PAR_MIN_LEN)
         .enumerate()
-        .for_each(|(i, (((pw, n), h), x))| {
+        .for_each(|(i, ((((pw, n), ponded), h), x))| {
             if *h != Hydraulic::Saturated {
                 return;
             }
             *n = (*n + dt * kin[i].porosity_rate).clamp(1e-3, 0.999);
-            if hold || (drained && surface[i] < FREE_SURFACE_KERNEL_SUM) {
-                *pw = water.hydrostatic(x.y);
+            let hydrostatic = water.hydrostatic(x.y);
+            if hold {
+                *pw = hydrostatic;
+                *ponded = 0.0;
+            } else if drained && surface[i] < FREE_SURFACE_KERNEL_SUM && !linked {
+                // The seed's drained surface: held hydrostatic, water leaves and enters freely.
+                *pw = hydrostatic;
+            } else if drained && surface[i] < FREE_SURFACE_KERNEL_SUM {
+                let trial = *pw + dt * rate[i];
+                let compliance = n.max(1e-6) / water.bulk_modulus;
+                // Relaxation rate of the link, k / (γ_w d² n/K_w), 1/s.
+                let rate_of_link = perm[i] * link / (water.unit_weight * compliance);
+                let (p_new, s_new) = drained_surface_exchange(
+                    trial,
+                    hydrostatic,
+                    *ponded,
+                    compliance,
+                    (-rate_of_link * dt).exp(),
+                );
+                *pw = p_new;
+                *ponded = s_new;
             } else {
                 *pw += dt * rate[i];
             }
         });
+}
+
+/// Conductance factor `1/d²` of the link between a surface particle and the surface, with
+/// `d = h/2` (about half a particle spacing: the surface lies half a spacing above the top
+/// row), 1/m².
+fn surface_conductance(h: f64) -> f64 {
+    let d = 0.5 * h;
+    1.0 / (d * d)
+}
+
+/// The water a drained-surface particle exchanges with the surface in one step
+/// (theory.md 2.9, decision 65): from the trial pressure `trial` that (17) gives it, the
+/// hydrostatic pressure `hydrostatic`, the water it has let out so far `ponded` (a volumetric
+/// strain of the particle), its storage compliance `n/K_w` (1/Pa) and the decay
+/// `exp(−Δt k K_w / (n γ_w d²))` of a pressure difference across the half spacing above it in
+/// one step, returns the new pressure and the new ponded water.
+///
+/// The surface is a Darcy link of length d to the hydrostatic pressure, integrated exactly (so
+/// it is stable at any permeability and time step):
+/// - above hydrostatic the excess decays through the link, and the water that leaves is added
+///   to `ponded` (it stays on the surface);
+/// - below, the particle draws water back through the link, but no more than is ponded:
+///   without ponded water a dilating surface particle keeps the suction (17) gives it, and the
+///   water that fills it must come through the soil.
+fn drained_surface_exchange(
+    trial: f64,
+    hydrostatic: f64,
+    ponded: f64,
+    compliance: f64,
+    decay: f64,
+) -> (f64, f64) {
+    let excess = trial - hydrostatic;
+    let relaxed = excess * decay;
+    if excess >= 0.0 {
+        return (
+            hydrostatic + relaxed,
+            ponded + (excess - relaxed) * compliance,
+        );
+    }
+    let wanted = (relaxed - excess) * compliance;
+    let taken = wanted.min(ponded);
+    (trial + taken / compliance, ponded - taken)
 }

@@ -41,6 +41,8 @@ pub struct SaturatedColumn {
     pub gravity: f64,
     /// Include the inertial seepage term of eq. 17.
     pub inertial: bool,
+    /// How the drained top exchanges water with the outside.
+    pub surface_exchange: crate::material::SurfaceExchange,
 }
 
 impl SaturatedColumn {
@@ -81,6 +83,7 @@ impl SaturatedColumn {
             },
             drained_surface: true,
             inertial_seepage: self.inertial,
+            surface_exchange: self.surface_exchange,
         };
         let material = Material {
             name: "saturated soil".into(),
@@ -307,6 +310,7 @@ pub fn consolidation_column() -> SaturatedColumn {
         water_bulk_modulus: 10e6,
         gravity: 9.81,
         inertial: true,
+        surface_exchange: crate::material::SurfaceExchange::Hydrostatic,
     }
 }
 

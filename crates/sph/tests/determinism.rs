@@ -92,6 +92,7 @@ fn saturated_model_is_bitwise_identical_with_one_and_two_threads() {
                 water_bulk_modulus: 1e9,
                 gravity: 9.81,
                 inertial: true,
+                surface_exchange: Default::default(),
             };
             let mut spec = column.spec();
             spec.base_motion = Some((

@@ -95,6 +95,7 @@ fn swollen(limit: f64, n: f64) -> Result<(), geosph_sph::guard::Violation> {
         table: 5.0,
         drained_surface: true,
         inertial_seepage: true,
+        surface_exchange: Default::default(),
     });
     let mut sim = Simulation::build(spec).unwrap();
     sim.run_step(&shaking(1.0), &mut RunProgress::default(), &mut NoObserver)

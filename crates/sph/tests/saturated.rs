@@ -7,6 +7,7 @@ use geosph_core::Vec2;
 use geosph_motion::{Component, Motion, Ricker};
 use geosph_sph::Simulation;
 use geosph_sph::boundary::free_field::SideProfiles;
+use geosph_sph::material::SurfaceExchange;
 use geosph_sph::observer::NoObserver;
 use geosph_sph::stabilisation::StabilisationParams;
 use geosph_sph::stage::{Equilibrium, Stage, StageKind, StepMode};
@@ -14,7 +15,17 @@ use geosph_sph::verification::{SaturatedColumn, consolidation_column, terzaghi};
 
 #[test]
 fn terzaghi_consolidation_degree_within_three_percent() {
-    let column = consolidation_column();
+    for exchange in [SurfaceExchange::Hydrostatic, SurfaceExchange::Darcy] {
+        println!("drained top: {exchange:?}");
+        terzaghi_with(SaturatedColumn {
+            surface_exchange: exchange,
+            ..consolidation_column()
+        });
+    }
+}
+
+/// V6 with the drained top of `column`.
+fn terzaghi_with(column: SaturatedColumn) {
     // Mass damping of 10 1/s in the consolidation stage: Terzaghi's solution is quasi-static,
     // while the instantaneous drainage of the top sends a pressure wave through the column.
     // Measured without damping: 2.5 %, 0.45 %, 0.56 % at T_v = 0.1, 0.5, 1 (inside the
@@ -42,7 +53,10 @@ fn terzaghi_consolidation_degree_within_three_percent() {
         }
         worst = worst.max(err);
     }
-    // 3 %: the issue's tolerance on the degree of consolidation.
+    // 3 %: the issue's tolerance on the degree of consolidation. With the Darcy link the top
+    // drains through half a smoothing length to the surface, which lies about half a spacing
+    // above the top row: the drainage length is then nearer H than H', and U comes out a
+    // little low (measured −1.51, −0.74, −0.31 %; held hydrostatic +0.58, +0.09, +0.04 %).
     assert!(worst < 0.03);
 }
 
@@ -203,6 +217,7 @@ fn undrained_p_wave_speed() {
         water_bulk_modulus: 1e9,
         gravity: 0.0,
         inertial: true,
+        surface_exchange: Default::default(),
     };
     let vp = ((column.constrained_modulus() + column.water_bulk_modulus / column.porosity())
         / column.density)
@@ -255,6 +270,7 @@ fn a_dry_layer_over_saturated_soil_is_an_impermeable_interface() {
         water_bulk_modulus: 1e8,
         gravity: 9.81,
         inertial: true,
+        surface_exchange: Default::default(),
     };
     let run = |with_clay: bool| -> f64 {
         let mut spec = column.spec();
@@ -319,4 +335,94 @@ fn a_dry_layer_over_saturated_soil_is_an_impermeable_interface() {
     assert!((under_clay - 1.0).abs() < 0.02, "{under_clay}");
     // The same sand with its surface exposed drains: the test can tell the two apart.
     assert!(exposed < 0.5, "{exposed}");
+}
+
+/// Mean porosity and excess pore pressure (over hydrostatic) of the real particles whose
+/// reference elevation is above `y`.
+fn top_state(sim: &Simulation, y: f64) -> (f64, f64) {
+    let water = sim.model().settings().water.unwrap();
+    let p = &sim.model().particles;
+    let top: Vec<usize> = (0..p.n_real)
+        .filter(|&i| p.reference_position[i].y > y)
+        .collect();
+    let m = top.len() as f64;
+    let n = top.iter().map(|&i| p.porosity[i]).sum::<f64>() / m;
+    let u = top
+        .iter()
+        .map(|&i| p.pore_pressure[i] - water.hydrostatic(p.position[i].y))
+        .sum::<f64>()
+        / m;
+    (n, u)
+}
+
+#[test]
+fn a_drained_surface_particle_pulled_up_takes_in_water_only_through_the_soil() {
+    // Issue 15, item 3 (theory.md 2.9, decision 65). The toe instability of the 1.25 m lateral
+    // spread began with liquefied surface sand lifted by seepage off the settling sand below:
+    // a drained surface held hydrostatic supplied the growing pore volume with water from
+    // nowhere, and the particles swelled into water pockets (porosity 0.45 -> 0.99). Here a
+    // 4 m saturated column with a very soft skeleton (E = 100 kPa) has its top row pulled up
+    // by a force of twice its buoyant weight for 0.5 s.
+    // - Held hydrostatic (the default, the seed's rule), the top row stretches its skeleton
+    //   until the tension carries the pull: its porosity rose by 1.06e-2 (measured); asserted
+    //   above 5e-3, so the test keeps reproducing the mechanism.
+    // - With the Darcy link the water can only come through the soil: Darcy flow from the row
+    //   below under the suction that carries the pull (≈ γ' Δx = 2.5 kPa, Δh ≈ 0.25 m over Δx)
+    //   brings in at most k Δh / Δx² ≈ 4e-4 per second. The bound 1e-3 on the rise over 0.5 s
+    //   is that figure with a margin of five; the suction must carry at least half the pull.
+    let run = |exchange: SurfaceExchange| {
+        let column = SaturatedColumn {
+            width_cells: 4,
+            height_cells: 16,
+            spacing: 0.25,
+            young_modulus: 1e5,
+            poisson_ratio: 0.3,
+            density: 2000.0,
+            void_ratio: 0.8,
+            permeability: 1e-4,
+            water_bulk_modulus: 1e9,
+            gravity: 9.81,
+            inertial: true,
+            surface_exchange: exchange,
+        };
+        let h = column.height();
+        let dx = column.spacing;
+        let mut sim = Simulation::build(column.spec()).unwrap();
+        let buoyant = (2000.0 - 1000.0) * 9.81;
+        let (n0, _) = top_state(&sim, h - dx);
+        {
+            let p = &mut sim.model_mut().particles;
+            for i in 0..p.n_real {
+                if p.position[i].y > h - dx {
+                    p.external_force[i] = Vec2::new(0.0, 2.0 * buoyant * dx * dx);
+                }
+            }
+        }
+        let stages = [Stage {
+            name: "pull".into(),
+            kind: StageKind::Dynamic { damping: 20.0 },
+            duration: 0.5,
+            stabilisation: StabilisationParams::default(),
+        }];
+        sim.run(&stages, &mut NoObserver).unwrap();
+        let (n1, u1) = top_state(&sim, h - dx);
+        println!(
+            "{exchange:?}: top row porosity {n0:.6} -> {n1:.6} (rise {:.2e}), excess pore \
+             pressure {u1:.0} Pa against a net pull of {:.0} Pa",
+            n1 - n0,
+            buoyant * dx
+        );
+        (n1 - n0, u1, buoyant * dx)
+    };
+    let (rise, _, _) = run(SurfaceExchange::Hydrostatic);
+    assert!(
+        rise > 5e-3,
+        "held hydrostatic, the top row swelled by only {rise:.2e}"
+    );
+    let (rise, suction, pull) = run(SurfaceExchange::Darcy);
+    assert!(rise < 1e-3, "the top row swelled by {rise:.2e}");
+    assert!(
+        suction < -0.5 * pull,
+        "suction {suction:.0} Pa does not carry the pull"
+    );
 }

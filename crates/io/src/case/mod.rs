@@ -367,6 +367,22 @@ pub struct WaterSpec {
     /// Include the inertial seepage term of the pore-pressure equation (default true).
     #[serde(default = "default_true")]
     pub inertial_seepage: bool,
+    /// How drained free surfaces exchange water with the outside: `"hydrostatic"` (default,
+    /// held at the hydrostatic pressure) or `"darcy"` (through a Darcy link; only the water
+    /// let out comes back).
+    #[serde(default)]
+    pub surface_exchange: SurfaceExchangeSpec,
+}
+
+/// `[water] surface_exchange`.
+#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum SurfaceExchangeSpec {
+    /// Held at the hydrostatic pressure: water leaves and enters freely.
+    #[default]
+    Hydrostatic,
+    /// A Darcy link to the surface; only the water let out comes back.
+    Darcy,
 }
 
 fn default_water_bulk() -> f64 {

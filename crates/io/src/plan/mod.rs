@@ -28,7 +28,7 @@ use crate::case::{
 };
 use crate::error::{InputError, KeyPath};
 use geosph_sph::guard::GuardThresholds;
-use geosph_sph::material::Water;
+use geosph_sph::material::{SurfaceExchange, Water};
 use geosph_sph::stabilisation::StabilisationParams;
 use geosph_sph::stage::Stage;
 use geosph_sph::{InitialStress, ModelSpec, Settings};
@@ -285,5 +285,9 @@ fn water(
         density: ctx.density(wk("density"), w.density)?,
         drained_surface: b.surface_drainage == DrainageSpec::Drained,
         inertial_seepage: w.inertial_seepage,
+        surface_exchange: match w.surface_exchange {
+            crate::case::SurfaceExchangeSpec::Hydrostatic => SurfaceExchange::Hydrostatic,
+            crate::case::SurfaceExchangeSpec::Darcy => SurfaceExchange::Darcy,
+        },
     }))
 }
