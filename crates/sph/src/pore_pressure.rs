@@ -148,7 +148,8 @@ pub(crate) fn rates(inp: &PorePressureInputs<'_>, out: &mut [f64]) {
             let li = &inp.correction[i];
             let grad_h = li.mul_vec(grad);
             let kn = inp.laplacian_norm[i];
-            // A drained-surface particle exchanges water with its neighbours through the
+            // With the Darcy link (`SurfaceExchange::Darcy`) a drained-surface particle's own
+            // rate is used, and it exchanges water with its neighbours through the
             // pairwise (conservative) form of (9): its missing support is the surface, through
             // which the soil side carries no flux (what crosses it is handled in `advance`).
             // The corrected form is exact for a linear head but is not a flux balance there:
@@ -368,4 +369,52 @@ fn drained_surface_exchange(
     let wanted = (relaxed - excess) * compliance;
     let taken = wanted.min(ponded);
     (trial + taken / compliance, ponded - taken)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::drained_surface_exchange;
+
+    /// n/K_w of a sand with n = 0.45 and K_w = 1 GPa, 1/Pa.
+    const C: f64 = 0.45 / 1e9;
+
+    #[test]
+    fn water_that_leaves_is_ponded_and_only_that_comes_back() {
+        // 10 kPa above hydrostatic, a link that halves a difference per step: 5 kPa leave.
+        let (p, s) = drained_surface_exchange(110e3, 100e3, 0.0, C, 0.5);
+        assert!((p - 105e3).abs() < 1e-9);
+        assert!((s - 5e3 * C).abs() < 1e-18);
+        // Then 10 kPa below: the link would bring back 5 kPa worth, the pond holds 5 kPa worth.
+        let (p, s2) = drained_surface_exchange(90e3, 100e3, s, C, 0.5);
+        assert!((p - 95e3).abs() < 1e-6, "{p}");
+        assert!(s2.abs() < 1e-18);
+        // With an empty pond a dilating particle keeps its suction.
+        let (p, s3) = drained_surface_exchange(90e3, 100e3, 0.0, C, 0.5);
+        assert_eq!((p, s3), (90e3, 0.0));
+        // A pond smaller than the link's share limits the inflow to it.
+        let (p, s4) = drained_surface_exchange(90e3, 100e3, 1e3 * C, C, 0.0);
+        assert!((p - 91e3).abs() < 1e-6, "{p}");
+        assert_eq!(s4, 0.0);
+    }
+
+    #[test]
+    fn the_exchange_conserves_water_and_never_overshoots_hydrostatic() {
+        // Water in the particle (n/K_w × p) plus ponded water is conserved by the exchange.
+        for &(trial, ponded, decay) in &[
+            (130e3, 0.0, 0.3),
+            (70e3, 2e-5, 0.3),
+            (70e3, 1e-6, 0.9),
+            (100e3, 1e-5, 0.0),
+            (99e3, 1.0, 1e-3),
+        ] {
+            let (p, s) = drained_surface_exchange(trial, 100e3, ponded, C, decay);
+            let before = trial * C + ponded;
+            let after = p * C + s;
+            assert!((before - after).abs() <= 1e-12 * before.abs().max(1.0));
+            assert!(s >= 0.0);
+            // The pressure moves toward hydrostatic and never past it.
+            assert!((p - 100e3) * (trial - 100e3) >= 0.0);
+            assert!((p - 100e3).abs() <= (trial - 100e3).abs());
+        }
+    }
 }
