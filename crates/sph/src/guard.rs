@@ -51,8 +51,8 @@ pub const DEFAULT_MAX_PORE_PRESSURE_RATIO: f64 = 10.0;
 /// earthquake does not halve or double a clay's volume; a particle past that is no longer soil.
 /// A drained-surface particle of liquefied sand that has swollen into a water pocket is what
 /// it catches: in the 1.25 m lateral spread before the velocity diffusion, such pockets in
-/// front of the toe (porosity 0.75 to 0.999) were buried by the advancing toe, took −10 to
-/// −98 MPa of pore pressure and threw their neighbours to 100 m/s (theory.md 2.9, decision 65).
+/// front of the toe (porosity 0.75 to 0.999) were buried by the advancing toe, took −13 to
+/// −98 MPa of pore pressure and threw a neighbour to 100 m/s (theory.md 2.9, decision 65).
 pub const DEFAULT_MAX_VOLUME_RATIO: f64 = 2.0;
 /// Atmospheric pressure, Pa: the additive floor of the pore-pressure guard.
 pub const ATMOSPHERIC_PRESSURE: f64 = 101_325.0;
