@@ -25,6 +25,10 @@
 //!   theory.md 2.9, decision 65), a new column that the default `surface_exchange =
 //!   "hydrostatic"` leaves at zero: the states only gain 8 bytes per particle. Encoded without
 //!   that column, all three digests are the ones recorded before it (checked).
+//! - issue 15: the pore-pressure diffusion (theory.md 3.3) is on by default, δ_p = 0.02, with
+//!   the undrained P-wave speed and only for what the Darcy term lacks (the slope; the column's
+//!   sand, k = 1e-4 m/s at 0.5 m, is permeable enough for the term to be zero there, and the
+//!   quickstart is dry: both unchanged).
 //!
 //! The three runs:
 //! - the built-in quickstart (layered elastic slope, free-field sides, compliant base, Ricker
@@ -297,6 +301,6 @@ fn saturated_free_field_slope_end_state_is_bitwise_unchanged() {
     check(
         "slope",
         end_state(&saturated_slope(), "slope"),
-        (0xd492_e165_d785_5f7b, 192_500, &[1539, 1539, 7014]),
+        (0xbdaf_c88c_f9f0_6e4c, 192_500, &[1539, 1539, 7014]),
     );
 }

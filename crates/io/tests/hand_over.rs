@@ -12,9 +12,11 @@
 //! stand-ins is now followed by a damped re-equilibration with the real models
 //! (`re_equilibrate`, default true). A third cause moved the saturated sand slopes: their
 //! body above the water table was saturated with zero pore pressure; the table is now the
-//! phreatic level (theory.md 2.10). The saturated slopes use the pore-pressure diffusion
-//! δ_p = 0.3: without it a nearly undrained saturated slope develops the particle-to-particle
-//! mode of issue 15 even under a null motion (measured: 5.4 m/s within 2 s in a 60 m MCC slope).
+//! phreatic level (theory.md 2.10). The saturated slopes run with the defaults, so with the
+//! pore-pressure diffusion (theory.md 3.3, on by default since issue 15): without it a nearly
+//! undrained saturated slope developed the particle-to-particle mode of issue 15 even under a
+//! null motion (measured before the velocity diffusion: 5.4 m/s within 2 s in a 60 m MCC
+//! slope); these slopes were run with δ_p = 0.3 in its first form until then.
 
 use geosph_sph::Simulation;
 use geosph_sph::observer::{Observer, ObserverError, StepView};
@@ -28,9 +30,6 @@ x = [0.0, 30.0]
 y = [0.0, 10.0]
 spacing = 1.0
 initial_stress = "k0"
-
-[solver]
-pore_pressure_diffusion = DIFFUSION
 
 [water]
 table = 5.0
@@ -125,7 +124,6 @@ fn run(soil: &str, saturated: bool, re_equilibrate: bool) -> f64 {
                 ""
             },
         )
-        .replace("DIFFUSION", if saturated { "0.3" } else { "0.0" })
         .replace(
             "RE_EQUILIBRATE",
             if re_equilibrate {

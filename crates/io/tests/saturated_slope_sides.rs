@@ -3,19 +3,19 @@
 //! is above it), a compliant base and a moderate real record (Loma Prieta, Gilroy-Gavilan), once
 //! with free-field sides and once with free-slip walls.
 //!
-//! Without the pore-pressure diffusion of theory.md 3.3 (off by default) the free-field run
-//! develops a particle-to-particle mode of pore pressure and velocity, which the corrected SPH
-//! sums do not see, from the toe-side edge until a particle runs away (measured: 100 m/s at the
-//! right edge after 6 s of shaking; δ_p = 0.1 still leaves 1 MPa of suction and 0.3 m/s). With
-//! δ_p = 0.3 speeds stay physical and the excess pore pressure below the overburden.
+//! Without the pore-pressure diffusion of theory.md 3.3 (on by default since issue 15, δ_p =
+//! 0.02) both runs develop a particle-to-particle mode of pore pressure and velocity, which the
+//! corrected SPH sums do not see, until the pore-pressure guard stops them (measured with δ_p =
+//! 0: −1.5 MPa in the left free-field column after 6.5 s of shaking, and −1.5 MPa next to the
+//! left wall after 5.7 s; δ_p = 0.002 stops them too, after 9.9 and 8.9 s; 0.005 and more
+//! complete). With the default the runs are the ones below.
 //!
 //! The slope is saturated above the water table too (`saturated_above_table = true`), as the
 //! issue's user wrote it before the table became the phreatic level (theory.md 2.10): with zero
 //! pore pressure and the stiffness of water there, that is the harder case for the sides. With
 //! the new default its body is dry; the free-field run then reaches 1.05 m/s at the dry crest
-//! corner after 5 s of shaking (measured, against 0.80 m/s saturated). The term is
-//! not on by default because, at the coarse resolutions where this mode grows, it also changes
-//! the liquefied response (docs/verification.md).
+//! corner after 5 s of shaking (measured with δ_p = 0.3 in its first form, against 0.80 m/s
+//! saturated).
 
 use geosph_sph::Simulation;
 use geosph_sph::observer::{Observer, ObserverError, StepView};
@@ -31,9 +31,6 @@ x = [0.0, 60.0]
 y = [0.0, 20.0]
 spacing = 2.0
 initial_stress = "k0"
-
-[solver]
-pore_pressure_diffusion = 0.3
 
 [water]
 table = 10.0

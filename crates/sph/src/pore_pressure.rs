@@ -16,7 +16,7 @@
 
 use crate::material::{Material, SurfaceExchange, Water};
 use crate::neighbours::PairList;
-use crate::operators::Kinematics;
+use crate::operators::{Kinematics, invert_correction};
 use crate::particles::{Hydraulic, Particles};
 use crate::workspace::Workspace;
 use geosph_core::Vec2;
@@ -35,6 +35,8 @@ pub(crate) struct PorePressureInputs<'a> {
     pub pore_pressure: &'a [f64],
     /// Hydraulic role of each particle.
     pub hydraulic: &'a [Hydraulic],
+    /// Material index of each particle (the diffusion acts within one material).
+    pub material: &'a [u16],
     /// Hydraulic conductivity of each particle (0 where dry), m/s.
     pub permeability: &'a [f64],
     /// Porosity of each particle.
@@ -62,11 +64,14 @@ pub(crate) struct PorePressureInputs<'a> {
     pub diffusion: f64,
     /// Smoothing length h, m.
     pub h: f64,
-    /// Corrected gradient of the total head of each real particle (only read when `diffusion`
-    /// is on), 1.
-    pub head_gradient: &'a [Vec2],
-    /// Skeleton P-wave speed of each particle (c_φ of eq. 26), m/s.
+    /// Gradient of the total head of each real particle over its diffusion neighbours (only
+    /// read when `diffusion` is on; `None` where it has none), 1.
+    pub head_gradient: &'a [Option<Vec2>],
+    /// Skeleton P-wave speed of each particle, m/s (with the water's stiffness it gives c_φ
+    /// of eq. 26).
     pub sound_speed: &'a [f64],
+    /// Density of each particle (mixture), kg/m³.
+    pub density: &'a [f64],
     /// Shepard sum of each particle (free-surface detection, 1.4).
     pub kernel_sum: &'a [f64],
     /// Drained free surfaces exchange water through a Darcy link
@@ -93,12 +98,12 @@ pub(crate) fn rates(inp: &PorePressureInputs<'_>, out: &mut [f64]) {
             let mut pair_sum = 0.0;
             let mut corr = Vec2::ZERO;
             let mut diffusion = 0.0;
-            let diffuse = inp.diffusion > 0.0;
-            let gi = if diffuse {
+            let gi = if inp.diffusion > 0.0 {
                 inp.head_gradient[i]
             } else {
-                Vec2::ZERO
+                None
             };
+            let n_real = inp.acceleration.len();
             // Σ V_j k̄ (a_j − a_i) ⊗ ∇_iW, contracted with L_i at the end.
             let mut inertial = Mat2::ZERO;
             for p in inp.pairs.of(i, inp.position) {
@@ -131,17 +136,14 @@ pub(crate) fn rates(inp: &PorePressureInputs<'_>, out: &mut [f64]) {
                 if inp.inertial && flowing && j < inp.acceleration.len() {
                     inertial.add_outer(inp.acceleration[j] - ai, p.grad, vj * kbar);
                 }
-                if diffuse && flowing {
-                    // eq. 26 on the head: the bracket vanishes for a linear field, so the
-                    // hydrostatic state and any uniform seepage gradient are left alone. A
-                    // neighbour without a gradient of its own (a drained dummy) takes i's.
-                    let gj = if j < inp.head_gradient.len()
-                        && inp.hydraulic[j] == Hydraulic::Saturated
-                    {
-                        inp.head_gradient[j]
-                    } else {
-                        gi
-                    };
+                // eq. 26 on the head, between diffusion neighbours (see `diffuses_with`) that
+                // both have a gradient: the bracket vanishes for a linear head, so the
+                // hydrostatic state and any uniform seepage are left alone, next to boundaries
+                // and dry soil too.
+                if let Some(gi) = gi
+                    && diffuses_with(inp, i, j, n_real)
+                    && let Some(gj) = inp.head_gradient[j]
+                {
                     diffusion += vj * (2.0 * dh - (gi + gj).dot(xji)) * f;
                 }
             }
@@ -175,8 +177,18 @@ pub(crate) fn rates(inp: &PorePressureInputs<'_>, out: &mut [f64]) {
             };
             let n = inp.porosity[i].max(1e-6);
             let mut r = inp.bulk_modulus / n * (-inp.kinematics[i].divergence + accel + darcy);
-            if diffuse {
-                r += inp.diffusion * inp.h * inp.sound_speed[i] * gw * diffusion;
+            if gi.is_some() {
+                // c_φ is the undrained P-wave speed (eq. 28): the speed of the pressure waves
+                // of (17)–(18), whose stiffness is the water's. The mode damped here is theirs,
+                // and the skeleton's speed vanishes where the sand liquefies.
+                let cs = inp.sound_speed[i];
+                let c = (cs * cs + inp.bulk_modulus / (n * inp.density[i])).sqrt();
+                // Only what the Darcy term lacks: (17)'s own Laplacian damps the mode with the
+                // diffusivity D = K_w k/(n γ_w) of eq. 29 (the same pair sum), so a soil that
+                // is permeable enough at this resolution is left to its physics.
+                let darcy_diffusivity = inp.bulk_modulus * ki / (n * gw);
+                let deficit = (inp.diffusion * inp.h * c - darcy_diffusivity).max(0.0);
+                r += deficit * gw * diffusion;
             }
             *rate = r;
         });
@@ -186,30 +198,46 @@ pub(crate) fn rates(inp: &PorePressureInputs<'_>, out: &mut [f64]) {
 /// h = 1.2 Δx: 0.785 on a straight surface, 0.61 at a corner, 0.996 one row below, 1 inside).
 pub(crate) const FREE_SURFACE_KERNEL_SUM: f64 = 0.85;
 
-/// Corrected gradient of the total head `p_w/γ_w + y` (eq. 4) of each saturated real particle
-/// into `out`, with the ghost head `h_j = h_i` for neighbours without pore water (as the Darcy
-/// term): the input of the diffusion of eq. 26.
-pub(crate) fn head_gradients(inp: &PorePressureInputs<'_>, out: &mut [Vec2]) {
+/// Whether `j` takes part in the pore-pressure diffusion of `i`: a real saturated particle of
+/// the same material. Dummies carry the value of their condition, not a continuation of the
+/// field, dry neighbours have no head, and the head gradient jumps at an interface where the
+/// permeability does: a bracket through any of them is not small for a smooth field.
+#[inline]
+fn diffuses_with(inp: &PorePressureInputs<'_>, i: usize, j: usize, n_real: usize) -> bool {
+    j < n_real && inp.hydraulic[j] == Hydraulic::Saturated && inp.material[j] == inp.material[i]
+}
+
+/// Gradient of the total head `p_w/γ_w + y` (eq. 4) of each saturated real particle over its
+/// diffusion neighbours ([`diffuses_with`]), with the correction matrix inverted from those
+/// neighbours, into `out`: exact for a linear head there, also next to a boundary, a dry soil
+/// or another material (the solver's correction matrix, which counts every neighbour, is not
+/// when the ghost head stands in for the missing ones). `None` where that matrix cannot be
+/// inverted (theory.md 1.5's safeguard). The input of the diffusion of eq. 26.
+pub(crate) fn head_gradients(inp: &PorePressureInputs<'_>, out: &mut [Option<Vec2>]) {
+    let n_real = out.len();
     out.par_iter_mut()
         .with_min_len(crate::PAR_MIN_LEN)
         .enumerate()
         .for_each(|(i, g)| {
             if inp.hydraulic[i] != Hydraulic::Saturated {
-                *g = Vec2::ZERO;
+                *g = None;
                 return;
             }
             let gw = inp.unit_weight;
             let ef = inp.elevation_factor;
             let head_i = inp.pore_pressure[i] / gw + ef * inp.position[i].y;
             let mut sum = Vec2::ZERO;
+            let mut m = Mat2::ZERO;
             for p in inp.pairs.of(i, inp.position) {
                 let j = p.j as usize;
-                if let Hydraulic::Saturated | Hydraulic::Drained = inp.hydraulic[j] {
+                if diffuses_with(inp, i, j, n_real) {
                     let head_j = inp.pore_pressure[j] / gw + ef * inp.position[j].y;
-                    sum += p.grad * (inp.volume[j] * (head_j - head_i));
+                    let v = inp.volume[j];
+                    sum += p.grad * (v * (head_j - head_i));
+                    m.add_outer(p.grad, -p.xij, v);
                 }
             }
-            *g = inp.correction[i].mul_vec(sum);
+            *g = invert_correction(&m).map(|l| l.mul_vec(sum));
         });
 }
 
@@ -254,6 +282,7 @@ pub(crate) fn advance(
             position: &particles.position,
             pore_pressure: &particles.pore_pressure,
             hydraulic: &particles.hydraulic,
+            material: &particles.material,
             permeability: &work.permeability,
             porosity: &particles.porosity,
             correction: &work.correction,
@@ -269,11 +298,12 @@ pub(crate) fn advance(
             h,
             head_gradient: &[],
             sound_speed: work.momentum.sound_speed(),
+            density: &particles.density,
             kernel_sum: &work.kernel_sum,
             surface_link: water.drained_surface && water.surface_exchange == SurfaceExchange::Darcy,
         };
         if diffusion > 0.0 {
-            head_gradient.resize(n_real, Vec2::ZERO);
+            head_gradient.resize(n_real, None);
             head_gradients(&inputs, &mut head_gradient);
         }
         inputs.head_gradient = &head_gradient;

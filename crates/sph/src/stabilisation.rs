@@ -31,7 +31,9 @@ impl Default for StabilisationParams {
             alpha: 0.1,
             beta: 0.0,
             artificial_stress: 0.3,
-            pore_pressure_diffusion: 0.0,
+            // theory.md 3.3: on by default since issue 15 (a nearly undrained saturated soil
+            // next to a wall or a free-field side runs away without it).
+            pore_pressure_diffusion: 0.02,
             // theory.md 3.3: on by default since issue 15 (the liquefied lateral spread runs
             // its record without a guard trip; it costs 4.5 and 8.4 % of V1's first two peaks).
             velocity_diffusion: 0.1,

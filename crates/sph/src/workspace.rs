@@ -51,8 +51,9 @@ pub(crate) struct Workspace {
     pub permeability: Vec<f64>,
     /// Pore-pressure rate of the real particles, Pa/s.
     pub pore_pressure_rate: Vec<f64>,
-    /// Gradient of the total head of the real particles (when the pore pressure is diffused).
-    pub head_gradient: Vec<Vec2>,
+    /// Gradient of the total head of the real particles over their diffusion neighbours (when
+    /// the pore pressure is diffused; `None` where there are too few).
+    pub head_gradient: Vec<Option<Vec2>>,
     /// Velocity gradient results (real particles).
     pub kinematics: Vec<Kinematics>,
     /// Gradient of the effective stress over same-material real neighbours (when the stress

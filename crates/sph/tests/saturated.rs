@@ -426,3 +426,103 @@ fn a_drained_surface_particle_pulled_up_takes_in_water_only_through_the_soil() {
         "suction {suction:.0} Pa does not carry the pull"
     );
 }
+
+#[test]
+fn the_pore_pressure_diffusion_leaves_a_linear_excess_head_alone_next_to_dry_soil() {
+    // Sand (y < 5 m) sealed between dry clay above and the impermeable base, with an excess
+    // pore pressure that grows linearly with depth (as after liquefaction, where it equals the
+    // initial vertical effective stress). The diffusion of eq. 26 must not move water in a
+    // field whose head is linear: its bracket vanishes for one, provided the gradient in it is
+    // exact over the neighbours it sums. The solver's own correction matrix counts the dry and
+    // boundary neighbours too, whose ghost head stands in for the missing ones: a gradient made
+    // with it is off by a fraction of itself in the rows next to them, and the diffusion then
+    // moved water across the whole of a layer four particles thick (theory.md 3.3). The
+    // permeability is tiny, so Darcy flow is nil over the 0.05 s, and the runs with and without
+    // the diffusion differ by what the diffusion does alone.
+    let column = SaturatedColumn {
+        width_cells: 4,
+        height_cells: 20,
+        spacing: 0.5,
+        young_modulus: 40e6,
+        poisson_ratio: 0.3,
+        density: 2000.0,
+        void_ratio: 0.8,
+        permeability: 1e-9,
+        water_bulk_modulus: 1e8,
+        gravity: 9.81,
+        inertial: true,
+        surface_exchange: Default::default(),
+    };
+    let u0 = 10e3;
+    let run = |delta: f64| -> Vec<(f64, f64)> {
+        let mut spec = column.spec();
+        let dry = geosph_sph::material::Material {
+            name: "clay".into(),
+            saturated: None,
+            ..spec.materials[0].clone()
+        };
+        spec.materials.push(dry);
+        for j in 10..20 {
+            for i in 0..4 {
+                spec.lattice.set(i, j, Some(1));
+            }
+        }
+        spec.settings.water.as_mut().unwrap().table = 5.0;
+        let mut sim = Simulation::build(spec).unwrap();
+        let settle = [Stage {
+            name: "geostatic".into(),
+            kind: StageKind::Geostatic {
+                elastic_initialisation: true,
+                damping: 30.0,
+                equilibrium: None,
+            },
+            duration: 0.3,
+            stabilisation: StabilisationParams::geostatic(),
+        }];
+        sim.run(&settle, &mut NoObserver).unwrap();
+        let n_real = sim.model().particles.n_real;
+        let sand: Vec<usize> = (0..n_real)
+            .filter(|&i| {
+                sim.model().particles.hydraulic[i] == geosph_sph::particles::Hydraulic::Saturated
+            })
+            .collect();
+        for &i in &sand {
+            let y = sim.model().particles.position[i].y;
+            let u = u0 * (5.0 - y) / 5.0;
+            sim.model_mut().particles.pore_pressure[i] += u;
+            sim.model_mut().particles.stress[i] += geosph_core::Sym3::iso(u);
+        }
+        let shake = [Stage {
+            name: "hold".into(),
+            kind: StageKind::Dynamic { damping: 0.0 },
+            duration: 0.05,
+            stabilisation: StabilisationParams {
+                pore_pressure_diffusion: delta,
+                ..StabilisationParams::default()
+            },
+        }];
+        sim.run(&shake, &mut NoObserver).unwrap();
+        let p = &sim.model().particles;
+        sand.iter()
+            .map(|&i| (p.position[i].y, p.pore_pressure[i]))
+            .collect()
+    };
+    let (plain, diffused) = (run(0.0), run(0.3));
+    let worst = plain
+        .iter()
+        .zip(&diffused)
+        .map(|(a, b)| (b.1 - a.1).abs())
+        .fold(0.0, f64::max);
+    println!(
+        "linear excess head under dry soil: largest change made by the diffusion (δ_p = 0.3, 0.05 s) {:.3e} u0",
+        worst / u0
+    );
+    // Measured 1.7e-5 u0 with the gradient over the diffusion neighbours, 2.0e-2 u0 with the
+    // gradient of the solver's correction matrix (the form before). The bound, 1e-3 u0 (10 Pa),
+    // lies between the two with a factor of 20 or more on either side; what remains is the
+    // slightly different motion the two runs take.
+    assert!(
+        worst < 1e-3 * u0,
+        "the diffusion changed a linear head by {worst} Pa"
+    );
+}
