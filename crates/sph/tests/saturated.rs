@@ -273,32 +273,7 @@ fn a_dry_layer_over_saturated_soil_is_an_impermeable_interface() {
         surface_exchange: Default::default(),
     };
     let run = |with_clay: bool| -> f64 {
-        let mut spec = column.spec();
-        let dry = geosph_sph::material::Material {
-            name: "clay".into(),
-            saturated: None,
-            ..spec.materials[0].clone()
-        };
-        spec.materials.push(dry);
-        for j in 10..20 {
-            for i in 0..4 {
-                spec.lattice
-                    .set(i, j, if with_clay { Some(1) } else { None });
-            }
-        }
-        spec.settings.water.as_mut().unwrap().table = 5.0;
-        let mut sim = Simulation::build(spec).unwrap();
-        let settle = [Stage {
-            name: "geostatic".into(),
-            kind: StageKind::Geostatic {
-                elastic_initialisation: true,
-                damping: 30.0,
-                equilibrium: None,
-            },
-            duration: 0.3,
-            stabilisation: StabilisationParams::geostatic(),
-        }];
-        sim.run(&settle, &mut NoObserver).unwrap();
+        let mut sim = sand_under_dry_clay(&column, with_clay);
         let u0 = 10e3;
         let sand: Vec<usize> = (0..sim.model().particles.n_real)
             .filter(|&i| {
@@ -335,6 +310,38 @@ fn a_dry_layer_over_saturated_soil_is_an_impermeable_interface() {
     assert!((under_clay - 1.0).abs() < 0.02, "{under_clay}");
     // The same sand with its surface exposed drains: the test can tell the two apart.
     assert!(exposed < 0.5, "{exposed}");
+}
+
+/// The column with its upper half (rows 10 to 19 of 20, y > 5 m) dry clay of the same skeleton
+/// (or, without `clay`, left empty: the sand's surface exposed), the water table at 5 m, settled
+/// by a damped geostatic stage of 0.3 s.
+fn sand_under_dry_clay(column: &SaturatedColumn, clay: bool) -> Simulation {
+    let mut spec = column.spec();
+    let dry = geosph_sph::material::Material {
+        name: "clay".into(),
+        saturated: None,
+        ..spec.materials[0].clone()
+    };
+    spec.materials.push(dry);
+    for j in 10..20 {
+        for i in 0..column.width_cells {
+            spec.lattice.set(i, j, if clay { Some(1) } else { None });
+        }
+    }
+    spec.settings.water.as_mut().unwrap().table = 5.0;
+    let mut sim = Simulation::build(spec).unwrap();
+    let settle = [Stage {
+        name: "geostatic".into(),
+        kind: StageKind::Geostatic {
+            elastic_initialisation: true,
+            damping: 30.0,
+            equilibrium: None,
+        },
+        duration: 0.3,
+        stabilisation: StabilisationParams::geostatic(),
+    }];
+    sim.run(&settle, &mut NoObserver).unwrap();
+    sim
 }
 
 /// Mean porosity and excess pore pressure (over hydrostatic) of the real particles whose
@@ -436,8 +443,7 @@ fn the_pore_pressure_diffusion_leaves_a_linear_excess_head_alone_next_to_dry_soi
     // exact over the neighbours it sums. The solver's own correction matrix counts the dry and
     // boundary neighbours too, whose ghost head stands in for the missing ones: a gradient made
     // with it is off by a fraction of itself in the rows next to them, and the diffusion then
-    // moved water across the whole of a layer four particles thick (theory.md 3.3). The
-    // permeability is tiny, so Darcy flow is nil over the 0.05 s, and the runs with and without
+    // moved water there (theory.md 3.3). The permeability is tiny, so Darcy flow is nil over the 0.05 s, and the runs with and without
     // the diffusion differ by what the diffusion does alone.
     let column = SaturatedColumn {
         width_cells: 4,
@@ -455,31 +461,7 @@ fn the_pore_pressure_diffusion_leaves_a_linear_excess_head_alone_next_to_dry_soi
     };
     let u0 = 10e3;
     let run = |delta: f64| -> Vec<(f64, f64)> {
-        let mut spec = column.spec();
-        let dry = geosph_sph::material::Material {
-            name: "clay".into(),
-            saturated: None,
-            ..spec.materials[0].clone()
-        };
-        spec.materials.push(dry);
-        for j in 10..20 {
-            for i in 0..4 {
-                spec.lattice.set(i, j, Some(1));
-            }
-        }
-        spec.settings.water.as_mut().unwrap().table = 5.0;
-        let mut sim = Simulation::build(spec).unwrap();
-        let settle = [Stage {
-            name: "geostatic".into(),
-            kind: StageKind::Geostatic {
-                elastic_initialisation: true,
-                damping: 30.0,
-                equilibrium: None,
-            },
-            duration: 0.3,
-            stabilisation: StabilisationParams::geostatic(),
-        }];
-        sim.run(&settle, &mut NoObserver).unwrap();
+        let mut sim = sand_under_dry_clay(&column, true);
         let n_real = sim.model().particles.n_real;
         let sand: Vec<usize> = (0..n_real)
             .filter(|&i| {
