@@ -181,14 +181,7 @@ pub(crate) fn rates(inp: &PorePressureInputs<'_>, out: &mut [f64]) {
                 // c_φ is the undrained P-wave speed (eq. 28): the speed of the pressure waves
                 // of (17)–(18), whose stiffness is the water's. The mode damped here is theirs,
                 // and the skeleton's speed vanishes where the sand liquefies.
-                let cs = inp.sound_speed[i];
-                let c = (cs * cs + inp.bulk_modulus / (n * inp.density[i])).sqrt();
-                // Only what the Darcy term lacks: (17)'s own Laplacian damps the mode with the
-                // diffusivity D = K_w k/(n γ_w) of eq. 29 (the same pair sum), so a soil that
-                // is permeable enough at this resolution is left to its physics.
-                let darcy_diffusivity = inp.bulk_modulus * ki / (n * gw);
-                let deficit = (inp.diffusion * inp.h * c - darcy_diffusivity).max(0.0);
-                r += deficit * gw * diffusion;
+                r += diffusion_deficit(inp, i) * gw * diffusion;
             }
             *rate = r;
         });
@@ -197,6 +190,21 @@ pub(crate) fn rates(inp: &PorePressureInputs<'_>, out: &mut [f64]) {
 /// Below this Shepard kernel sum a saturated particle counts as lying on a free surface (for
 /// h = 1.2 Δx: 0.785 on a straight surface, 0.61 at a corner, 0.996 one row below, 1 inside).
 pub(crate) const FREE_SURFACE_KERNEL_SUM: f64 = 0.85;
+
+/// The coefficient of the pore-pressure diffusion at saturated particle `i`, m²/s: what the
+/// Darcy term lacks of `δ_p h c_u`, with `c_u` the undrained P-wave speed (eq. 28), the speed of
+/// the pressure waves of (17)–(18), whose stiffness is the water's (the mode damped is theirs,
+/// and the skeleton's speed vanishes where the sand liquefies). (17)'s own Laplacian damps the
+/// mode with the diffusivity `D = K_w k/(n γ_w)` of eq. 29 (the same pair sum), so a soil that is
+/// permeable enough at this resolution is left to its physics (theory.md 3.3).
+#[inline]
+fn diffusion_deficit(inp: &PorePressureInputs<'_>, i: usize) -> f64 {
+    let n = inp.porosity[i].max(1e-6);
+    let cs = inp.sound_speed[i];
+    let c = (cs * cs + inp.bulk_modulus / (n * inp.density[i])).sqrt();
+    let darcy_diffusivity = inp.bulk_modulus * inp.permeability[i] / (n * inp.unit_weight);
+    (inp.diffusion * inp.h * c - darcy_diffusivity).max(0.0)
+}
 
 /// Whether `j` takes part in the pore-pressure diffusion of `i`: a real saturated particle of
 /// the same material. Dummies carry the value of their condition, not a continuation of the
@@ -302,9 +310,19 @@ pub(crate) fn advance(
             kernel_sum: &work.kernel_sum,
             surface_link: water.drained_surface && water.surface_exchange == SurfaceExchange::Darcy,
         };
-        if diffusion > 0.0 {
+        // Where every saturated particle is permeable enough for the Darcy term alone (the
+        // liquefiable sand of the lateral spread at 0.5 m), the term is zero everywhere: the
+        // gradients are not computed (the rates are bitwise the same).
+        let needed = diffusion > 0.0
+            && (0..n_real).into_par_iter().any(|i| {
+                particles.hydraulic[i] == Hydraulic::Saturated
+                    && diffusion_deficit(&inputs, i) > 0.0
+            });
+        if needed {
             head_gradient.resize(n_real, None);
             head_gradients(&inputs, &mut head_gradient);
+        } else {
+            inputs.diffusion = 0.0;
         }
         inputs.head_gradient = &head_gradient;
         rates(&inputs, &mut work.pore_pressure_rate);
