@@ -107,7 +107,8 @@ fn liquefaction_slope_liquefies_and_spreads_further_with_the_semifluidised_model
     let Some(records) = records_path() else {
         return;
     };
-    let sf = engineering(&run(&shipped("liquefaction_slope_ci.toml"), "sf", &records));
+    let sf_out = run(&shipped("liquefaction_slope_ci.toml"), "sf", &records);
+    let sf = engineering(&sf_out);
     let dm = engineering(&run(
         &shipped("liquefaction_slope_sanisand_ci.toml"),
         "dm04",
@@ -128,6 +129,24 @@ fn liquefaction_slope_liquefies_and_spreads_further_with_the_semifluidised_model
     assert!(
         toe_sf > toe_dm,
         "SANISAND-Sf {toe_sf} m not beyond SANISAND {toe_dm} m"
+    );
+    // The free-field side holds the liquefied sand like the level ground it stands for (issue
+    // 14): the top of the sand next to the left side (x = 1.25 m) and under the plateau 50 m
+    // inside (both level ground of the same layering, over 50 m from the slope) build the same
+    // excess pore pressure. With the water's stiffness in the side's normal dashpot the side
+    // squeezed the layer: 253 kPa (r_u 1.16) at the side against 194 kPa inside, +30 %; with the
+    // skeleton's, 198 against 194 kPa, +2 % (theory.md 6.3, decision 46). The bound of 10 % is
+    // about three times the plateau's own spread: the largest excess pressure of the top sand
+    // row between 20 and 60 m in, in the snapshots, lies within 3 % of its mean.
+    let peak = |name: &str| {
+        let (_, p) = probe(&sf_out, name, "excess_pore_pressure");
+        p.into_iter().fold(0.0_f64, f64::max)
+    };
+    let (edge, plateau) = (peak("sand_left_edge"), peak("sand_plateau"));
+    println!("largest excess pore pressure: side {edge:.0} Pa, plateau {plateau:.0} Pa");
+    assert!(
+        (edge - plateau).abs() < 0.1 * plateau,
+        "side {edge:.0} Pa against plateau {plateau:.0} Pa"
     );
 }
 

@@ -29,6 +29,9 @@
 //!   the undrained P-wave speed and only for what the Darcy term lacks (the slope; the column's
 //!   sand, k = 1e-4 m/s at 0.5 m, is permeable enough for the term to be zero there, and the
 //!   quickstart is dry: both unchanged).
+//! - issue 14: the normal dashpot of a free-field side takes the skeleton's P-wave impedance
+//!   also where the soil is saturated (theory.md 6.3, decision 46: the slope; the column has no
+//!   free-field sides and the quickstart is dry: both unchanged).
 //!
 //! The three runs:
 //! - the built-in quickstart (layered elastic slope, free-field sides, compliant base, Ricker
@@ -301,6 +304,6 @@ fn saturated_free_field_slope_end_state_is_bitwise_unchanged() {
     check(
         "slope",
         end_state(&saturated_slope(), "slope"),
-        (0xbdaf_c88c_f9f0_6e4c, 192_500, &[1539, 1539, 7014]),
+        (0xe3a5_7d2b_30fb_e855, 192_500, &[1539, 1539, 7014]),
     );
 }

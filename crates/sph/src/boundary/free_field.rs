@@ -126,20 +126,24 @@ fn dashpot_sign(side: Side) -> f64 {
     if side == Side::Right { -1.0 } else { 1.0 }
 }
 
-/// ρ C_p and ρ C_s of the soil at real particle `a` in its current state (the undrained P-wave
-/// speed for saturated soil, theory.md eq. 28), Pa·s/m. Evaluated every step: when the soil
-/// softens (a liquefying sand's G falls with p'), so does the impedance of the medium the
-/// boundary is cut through, and a dashpot frozen at its small-strain value would tie the edge to
-/// the free field instead of absorbing.
+/// ρ C_p and ρ C_s of the soil skeleton at real particle `a` in its current state, Pa·s/m
+/// (theory.md 6.3, decision 46). Evaluated every step: when the soil softens (a liquefying
+/// sand's G falls with p'), so does the impedance of the medium the boundary is cut through,
+/// and a dashpot frozen at its small-strain value would tie the edge to the free field instead
+/// of absorbing. C_p is the skeleton's also where the soil is saturated: with the water's
+/// stiffness in it (the undrained speed, eq. 28) the normal dashpot resisted any slow lateral
+/// drift of the edge from the free field with ρ C_u ≈ 2 MPa·s/m, 100 kPa for 5 cm/s, which a
+/// liquefied layer cannot carry: the pressure built up at the side and squeezed the layer into
+/// the model (the lateral spread's left side at 2.5 m: the edge's upper sand moved 4.4 m against
+/// 2.3 m a plateau's width inside). The water-borne P wave is then only partly absorbed.
 fn impedance(particles: &Particles, ctx: &BoundaryContext<'_>, a: usize) -> (f64, f64) {
     let mat = &ctx.materials[particles.material[a] as usize];
     let rho = particles.density[a];
     let m = mat.moduli(&particles.stress[a], &particles.model_state[a]);
-    let mut cp2 = m.constrained() / rho;
-    if let (Some(w), Hydraulic::Saturated) = (ctx.water, particles.hydraulic[a]) {
-        cp2 += w.bulk_modulus / particles.porosity[a].max(1e-6) / rho;
-    }
-    (rho * cp2.sqrt(), rho * (m.shear / rho).sqrt())
+    (
+        rho * (m.constrained() / rho).sqrt(),
+        rho * (m.shear / rho).sqrt(),
+    )
 }
 
 impl DynamicSide for FreeFieldSide {
