@@ -7,13 +7,14 @@ mod common;
 use common::{Peaks, layered_at, stages};
 use geosph_core::Vec2;
 use geosph_motion::{Motion, Ricker};
-use geosph_sph::Simulation;
+use geosph_sph::{ModelSpec, Saturation, Simulation, Water};
 
 /// Horizontal velocity histories at the crest (2 m behind its edge), mid-slope and the toe of
-/// the layered slope with its crest edge at `xc` in a domain `width` m wide, 5 Hz Ricker pulse.
-fn slope_histories(width: f64, xc: f64, duration: f64) -> Vec<Vec<(f64, f64)>> {
+/// the layered slope with its crest edge at `xc` in a domain `width` m wide, 5 Hz Ricker pulse;
+/// with `saturated`, the foundation is saturated below the toe level (see [`saturate`]).
+fn slope_histories(width: f64, xc: f64, duration: f64, saturated: bool) -> Vec<Vec<(f64, f64)>> {
     let dx = 1.0;
-    let spec = layered_at(
+    let mut spec = layered_at(
         width,
         xc,
         dx,
@@ -21,6 +22,9 @@ fn slope_histories(width: f64, xc: f64, duration: f64) -> Vec<Vec<(f64, f64)>> {
         true,
         Motion::Ricker(Ricker::new(0.05, 5.0)),
     );
+    if saturated {
+        saturate(&mut spec);
+    }
     let mut sim = Simulation::build(spec).unwrap();
     let points = vec![
         Vec2::new(xc - 2.0, 20.0 - 0.5 * dx),
@@ -35,6 +39,50 @@ fn slope_histories(width: f64, xc: f64, duration: f64) -> Vec<Vec<(f64, f64)>> {
     };
     sim.run(&stages(duration), &mut peaks).unwrap();
     peaks.history
+}
+
+/// Both materials saturated below a water table at the toe level (10 m: the foundation, while
+/// the slope body above is dry), K_w = 1 GPa, k = 1e-5 m/s: nearly undrained at 5 Hz, so the P
+/// waves the slope scatters into the foundation travel at the undrained speed (about 1,200 m/s).
+fn saturate(spec: &mut ModelSpec) {
+    let water = Water {
+        bulk_modulus: 1e9,
+        unit_weight: 9810.0,
+        density: 1000.0,
+        table: 10.0,
+        drained_surface: true,
+        inertial_seepage: true,
+        surface_exchange: Default::default(),
+    };
+    for (m, void_ratio) in spec.materials.iter_mut().zip([0.7, 0.5]) {
+        m.saturated = Some(Saturation::from_mixture(
+            1e-5,
+            m.density,
+            void_ratio,
+            water.density,
+        ));
+    }
+    spec.settings.water = Some(water);
+}
+
+/// The largest difference of each history of `narrow` from the same point's in `wide`, in
+/// per cent of the wide model's peak, printed and asserted below `bound` per cent.
+fn compare(narrow: &[Vec<(f64, f64)>], wide: &[Vec<(f64, f64)>], bound: f64) {
+    for (name, (a, b)) in ["crest", "mid-slope", "toe"]
+        .iter()
+        .zip(narrow.iter().zip(wide))
+    {
+        let peak = b.iter().map(|s| s.1.abs()).fold(0.0, f64::max);
+        let (t_worst, diff) = a
+            .iter()
+            .map(|&(t, v)| (t, (v - at(b, t)).abs()))
+            .fold((0.0, 0.0), |m, d| if d.1 > m.1 { d } else { m });
+        let percent = 100.0 * diff / peak;
+        println!(
+            "{name}: peak |v_x| {peak:.5} m/s (wide); largest history difference {percent:.2} % of the peak at t = {t_worst:.3} s"
+        );
+        assert!(percent < bound, "{name}: {percent:.2} %");
+    }
 }
 
 /// `history` (time, value), linearly interpolated at `t` (the two models' time steps differ
@@ -65,21 +113,21 @@ fn slope_with_free_field_sides_matches_a_four_times_wider_model_over_the_whole_h
     // columns gives 5 % and 7.5 % (crest, mid-slope) for the same comparison, and dummies
     // moving with the free field gave 16 / 22 / 4 % here.
     let duration = 3.0;
-    let narrow = slope_histories(60.0, 23.0, duration);
-    let wide = slope_histories(240.0, 113.0, duration);
-    for (name, (a, b)) in ["crest", "mid-slope", "toe"]
-        .iter()
-        .zip(narrow.iter().zip(&wide))
-    {
-        let peak = b.iter().map(|s| s.1.abs()).fold(0.0, f64::max);
-        let (t_worst, diff) = a
-            .iter()
-            .map(|&(t, v)| (t, (v - at(b, t)).abs()))
-            .fold((0.0, 0.0), |m, d| if d.1 > m.1 { d } else { m });
-        println!(
-            "{name}: peak |v_x| {peak:.5} m/s (240 m); largest history difference {:.2} % of the peak at t = {t_worst:.3} s",
-            100.0 * diff / peak
-        );
-        assert!(diff < 0.08 * peak, "{name}: {:.2} %", 100.0 * diff / peak);
-    }
+    let narrow = slope_histories(60.0, 23.0, duration, false);
+    let wide = slope_histories(240.0, 113.0, duration, false);
+    compare(&narrow, &wide, 8.0);
+}
+
+#[test]
+fn saturated_slope_with_free_field_sides_matches_a_four_times_wider_model() {
+    // The same comparison with the foundation saturated and nearly undrained (see `saturate`):
+    // the P waves the slope scatters reach the sides through soil whose water carries them, while
+    // the sides' normal dashpots take the skeleton's impedance (theory.md 6.3, decision 46).
+    // Measured: 4.2 / 6.4 / 1.4 % (crest, mid-slope, toe). Through case files with a 1 s
+    // geostatic stage the same slopes gave 4.2 / 6.4 / 1.5 %, and 5.2 / 7.9 / 2.8 % with the
+    // undrained impedance the dashpots had before. The 8 % holds here too.
+    let duration = 3.0;
+    let narrow = slope_histories(60.0, 23.0, duration, true);
+    let wide = slope_histories(240.0, 113.0, duration, true);
+    compare(&narrow, &wide, 8.0);
 }
