@@ -32,6 +32,10 @@
 //! - issue 14: the normal dashpot of a free-field side takes the skeleton's P-wave impedance
 //!   also where the soil is saturated (theory.md 6.3, decision 46: the slope; the column has no
 //!   free-field sides and the quickstart is dry: both unchanged).
+//! - issue 15 (review): eqs. 28 and 29 in one helper each, shared by the time step and the
+//!   pore-pressure diffusion; the diffusion's undrained speed now rounds `K_w/n/ρ` as the time
+//!   step does instead of `K_w/(n ρ)` (the slope: with the old rounding kept, all three digests
+//!   were unchanged, checked; the column's sand has no diffusion, the quickstart no water).
 //!
 //! The three runs:
 //! - the built-in quickstart (layered elastic slope, free-field sides, compliant base, Ricker
@@ -304,6 +308,6 @@ fn saturated_free_field_slope_end_state_is_bitwise_unchanged() {
     check(
         "slope",
         end_state(&saturated_slope(), "slope"),
-        (0xe3a5_7d2b_30fb_e855, 192_500, &[1539, 1539, 7014]),
+        (0x39d3_2aec_3185_8c96, 192_500, &[1539, 1539, 7014]),
     );
 }

@@ -12,7 +12,7 @@
 use crate::boundary::Assignment;
 use crate::boundary::free_field::SideProfiles;
 use crate::error::{FailedPoint, SimulationError};
-use crate::material::Material;
+use crate::material::{Material, pore_pressure_diffusivity, undrained_p_wave_speed};
 use crate::model::Model;
 use crate::operators::{Kinematics, pairs_and_corrections, velocity_gradient};
 use crate::particles::{Hydraulic, Particles};
@@ -304,10 +304,11 @@ impl Model {
                 let c = self.work.momentum.sound_speed[i];
                 match (p.hydraulic[i], water) {
                     (Hydraulic::Saturated, Some(w)) => {
-                        let n = p.porosity[i].max(1e-6);
-                        let fluid = w.bulk_modulus / n / p.density[i];
-                        let d = w.bulk_modulus * perm[i] / (n * w.unit_weight);
-                        ((c * c + fluid).sqrt() + p.velocity[i].norm(), d)
+                        let n = p.porosity[i];
+                        let cu = undrained_p_wave_speed(c, w.bulk_modulus, n, p.density[i]);
+                        let d =
+                            pore_pressure_diffusivity(w.bulk_modulus, perm[i], n, w.unit_weight);
+                        (cu + p.velocity[i].norm(), d)
                     }
                     _ => (c + p.velocity[i].norm(), 0.0),
                 }

@@ -102,6 +102,32 @@ impl Water {
     }
 }
 
+/// Undrained P-wave speed of a saturated mixture, `sqrt(c² + K_w/(n ρ))` (theory.md eq. 28), m/s:
+/// `skeleton_speed` c in m/s, `bulk_modulus` K_w in Pa, `density` ρ of the mixture in kg/m³; the
+/// porosity is floored at 1e-6.
+#[inline]
+pub(crate) fn undrained_p_wave_speed(
+    skeleton_speed: f64,
+    bulk_modulus: f64,
+    porosity: f64,
+    density: f64,
+) -> f64 {
+    let n = porosity.max(1e-6);
+    (skeleton_speed * skeleton_speed + bulk_modulus / n / density).sqrt()
+}
+
+/// Diffusivity of the pore pressure `K_w k/(n γ_w)` (theory.md eq. 29), m²/s: `conductivity` k in
+/// m/s, `bulk_modulus` K_w in Pa, `unit_weight` γ_w in N/m³; the porosity is floored at 1e-6.
+#[inline]
+pub(crate) fn pore_pressure_diffusivity(
+    bulk_modulus: f64,
+    conductivity: f64,
+    porosity: f64,
+    unit_weight: f64,
+) -> f64 {
+    bulk_modulus * conductivity / (porosity.max(1e-6) * unit_weight)
+}
+
 impl Material {
     /// Tangent elastic moduli at a tension-positive solver stress.
     #[inline]

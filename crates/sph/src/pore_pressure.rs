@@ -14,7 +14,9 @@
 //! boundaries) take the ghost head `h_j = h_i` (theory.md 2.8): no flow across the pair, while
 //! they still count in `K_i`, `L_i` and the correction sum.
 
-use crate::material::{Material, SurfaceExchange, Water};
+use crate::material::{
+    Material, SurfaceExchange, Water, pore_pressure_diffusivity, undrained_p_wave_speed,
+};
 use crate::neighbours::PairList;
 use crate::operators::{Kinematics, invert_correction};
 use crate::particles::{Hydraulic, Particles};
@@ -67,6 +69,9 @@ pub(crate) struct PorePressureInputs<'a> {
     /// Gradient of the total head of each real particle over its diffusion neighbours (only
     /// read when `diffusion` is on; `None` where it has none), 1.
     pub head_gradient: &'a [Option<Vec2>],
+    /// Coefficient of the diffusion at each real particle ([`diffusion_deficit`]; only read
+    /// when `diffusion` is on), m²/s.
+    pub diffusion_coefficient: &'a [f64],
     /// Skeleton P-wave speed of each particle, m/s (with the water's stiffness it gives c_φ
     /// of eq. 26).
     pub sound_speed: &'a [f64],
@@ -98,7 +103,13 @@ pub(crate) fn rates(inp: &PorePressureInputs<'_>, out: &mut [f64]) {
             let mut pair_sum = 0.0;
             let mut corr = Vec2::ZERO;
             let mut diffusion = 0.0;
-            let gi = if inp.diffusion > 0.0 {
+            // A particle whose Darcy term is strong enough has no bracket to sum.
+            let coefficient = if inp.diffusion > 0.0 {
+                inp.diffusion_coefficient[i]
+            } else {
+                0.0
+            };
+            let gi = if coefficient > 0.0 {
                 inp.head_gradient[i]
             } else {
                 None
@@ -178,10 +189,7 @@ pub(crate) fn rates(inp: &PorePressureInputs<'_>, out: &mut [f64]) {
             let n = inp.porosity[i].max(1e-6);
             let mut r = inp.bulk_modulus / n * (-inp.kinematics[i].divergence + accel + darcy);
             if gi.is_some() {
-                // c_φ is the undrained P-wave speed (eq. 28): the speed of the pressure waves
-                // of (17)–(18), whose stiffness is the water's. The mode damped here is theirs,
-                // and the skeleton's speed vanishes where the sand liquefies.
-                r += diffusion_deficit(inp, i) * gw * diffusion;
+                r += coefficient * gw * diffusion;
             }
             *rate = r;
         });
@@ -199,11 +207,10 @@ pub(crate) const FREE_SURFACE_KERNEL_SUM: f64 = 0.85;
 /// permeable enough at this resolution is left to its physics (theory.md 3.3).
 #[inline]
 fn diffusion_deficit(inp: &PorePressureInputs<'_>, i: usize) -> f64 {
-    let n = inp.porosity[i].max(1e-6);
-    let cs = inp.sound_speed[i];
-    let c = (cs * cs + inp.bulk_modulus / (n * inp.density[i])).sqrt();
-    let darcy_diffusivity = inp.bulk_modulus * inp.permeability[i] / (n * inp.unit_weight);
-    (inp.diffusion * inp.h * c - darcy_diffusivity).max(0.0)
+    let (kw, n) = (inp.bulk_modulus, inp.porosity[i]);
+    let c = undrained_p_wave_speed(inp.sound_speed[i], kw, n, inp.density[i]);
+    let darcy = pore_pressure_diffusivity(kw, inp.permeability[i], n, inp.unit_weight);
+    (inp.diffusion * inp.h * c - darcy).max(0.0)
 }
 
 /// Whether `j` takes part in the pore-pressure diffusion of `i`: a real saturated particle of
@@ -284,6 +291,7 @@ pub(crate) fn advance(
     let n_real = particles.n_real;
     if !hold {
         let mut head_gradient = std::mem::take(&mut work.head_gradient);
+        let mut coefficient = std::mem::take(&mut work.diffusion_coefficient);
         let mut inputs = PorePressureInputs {
             pairs: &work.pairs,
             volume: &particles.volume,
@@ -305,6 +313,7 @@ pub(crate) fn advance(
             diffusion,
             h,
             head_gradient: &[],
+            diffusion_coefficient: &[],
             sound_speed: work.momentum.sound_speed(),
             density: &particles.density,
             kernel_sum: &work.kernel_sum,
@@ -313,11 +322,22 @@ pub(crate) fn advance(
         // Where every saturated particle is permeable enough for the Darcy term alone (the
         // liquefiable sand of the lateral spread at 0.5 m), the term is zero everywhere: the
         // gradients are not computed (the rates are bitwise the same).
-        let needed = diffusion > 0.0
-            && (0..n_real).into_par_iter().any(|i| {
-                particles.hydraulic[i] == Hydraulic::Saturated
-                    && diffusion_deficit(&inputs, i) > 0.0
-            });
+        let mut needed = false;
+        if diffusion > 0.0 {
+            coefficient.resize(n_real, 0.0);
+            coefficient
+                .par_iter_mut()
+                .with_min_len(crate::PAR_MIN_LEN)
+                .enumerate()
+                .for_each(|(i, c)| {
+                    *c = if particles.hydraulic[i] == Hydraulic::Saturated {
+                        diffusion_deficit(&inputs, i)
+                    } else {
+                        0.0
+                    };
+                });
+            needed = coefficient.par_iter().any(|&c| c > 0.0);
+        }
         if needed {
             head_gradient.resize(n_real, None);
             head_gradients(&inputs, &mut head_gradient);
@@ -325,8 +345,10 @@ pub(crate) fn advance(
             inputs.diffusion = 0.0;
         }
         inputs.head_gradient = &head_gradient;
+        inputs.diffusion_coefficient = &coefficient;
         rates(&inputs, &mut work.pore_pressure_rate);
         work.head_gradient = head_gradient;
+        work.diffusion_coefficient = coefficient;
     }
     let p = particles;
     let kin = &work.kinematics;

@@ -54,6 +54,8 @@ pub(crate) struct Workspace {
     /// Gradient of the total head of the real particles over their diffusion neighbours (when
     /// the pore pressure is diffused; `None` where there are too few).
     pub head_gradient: Vec<Option<Vec2>>,
+    /// Coefficient of the pore-pressure diffusion at the real particles (when on), m²/s.
+    pub diffusion_coefficient: Vec<f64>,
     /// Velocity gradient results (real particles).
     pub kinematics: Vec<Kinematics>,
     /// Gradient of the effective stress over same-material real neighbours (when the stress
@@ -93,6 +95,7 @@ impl Workspace {
             + c(&self.permeability)
             + c(&self.pore_pressure_rate)
             + c(&self.head_gradient)
+            + c(&self.diffusion_coefficient)
             + c(&self.kinematics)
             + c(&self.stress_gradient)
             + c(&self.stress_diffusion)

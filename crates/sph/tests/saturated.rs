@@ -258,20 +258,7 @@ fn a_dry_layer_over_saturated_soil_is_an_impermeable_interface() {
     // layer the interface is impermeable (ghost rule, theory.md 2.8) and the impermeable base
     // keeps it too, so the excess must stay (its mean changes only by the skeleton's own
     // compressibility).
-    let column = SaturatedColumn {
-        width_cells: 4,
-        height_cells: 20,
-        spacing: 0.5,
-        young_modulus: 40e6,
-        poisson_ratio: 0.3,
-        density: 2000.0,
-        void_ratio: 0.8,
-        permeability: 1e-2,
-        water_bulk_modulus: 1e8,
-        gravity: 9.81,
-        inertial: true,
-        surface_exchange: Default::default(),
-    };
+    let column = dry_layer_column(1e-2);
     let run = |with_clay: bool| -> f64 {
         let mut sim = sand_under_dry_clay(&column, with_clay);
         let u0 = 10e3;
@@ -310,6 +297,25 @@ fn a_dry_layer_over_saturated_soil_is_an_impermeable_interface() {
     assert!((under_clay - 1.0).abs() < 0.02, "{under_clay}");
     // The same sand with its surface exposed drains: the test can tell the two apart.
     assert!(exposed < 0.5, "{exposed}");
+}
+
+/// The 10 m column of the two dry-layer tests (4 × 20 particles of 0.5 m, E = 40 MPa, K_w =
+/// 100 MPa, gravity) with hydraulic conductivity `permeability`, m/s.
+fn dry_layer_column(permeability: f64) -> SaturatedColumn {
+    SaturatedColumn {
+        width_cells: 4,
+        height_cells: 20,
+        spacing: 0.5,
+        young_modulus: 40e6,
+        poisson_ratio: 0.3,
+        density: 2000.0,
+        void_ratio: 0.8,
+        permeability,
+        water_bulk_modulus: 1e8,
+        gravity: 9.81,
+        inertial: true,
+        surface_exchange: Default::default(),
+    }
 }
 
 /// The column with its upper half (rows 10 to 19 of 20, y > 5 m) dry clay of the same skeleton
@@ -445,20 +451,7 @@ fn the_pore_pressure_diffusion_leaves_a_linear_excess_head_alone_next_to_dry_soi
     // with it is off by a fraction of itself in the rows next to them, and the diffusion then
     // moved water there (theory.md 3.3). The permeability is tiny, so Darcy flow is nil over the 0.05 s, and the runs with and without
     // the diffusion differ by what the diffusion does alone.
-    let column = SaturatedColumn {
-        width_cells: 4,
-        height_cells: 20,
-        spacing: 0.5,
-        young_modulus: 40e6,
-        poisson_ratio: 0.3,
-        density: 2000.0,
-        void_ratio: 0.8,
-        permeability: 1e-9,
-        water_bulk_modulus: 1e8,
-        gravity: 9.81,
-        inertial: true,
-        surface_exchange: Default::default(),
-    };
+    let column = dry_layer_column(1e-9);
     let u0 = 10e3;
     let run = |delta: f64| -> Vec<(f64, f64)> {
         let mut sim = sand_under_dry_clay(&column, true);
