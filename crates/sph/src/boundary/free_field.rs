@@ -10,12 +10,12 @@
 //!
 //! (minus on the right side, plus on the left, in global components; theory.md 6.3 table), with
 //! `v_b` the velocity of the model's outermost particle at the dummy's elevation and the
-//! impedances ρ C_p, ρ C_s of that particle's current state. Where the model moves like the
-//! free field the sides carry exactly the free-field stress; waves scattered by the model give
-//! a velocity difference that the dashpots absorb (Lysmer & Kuhlemeyer 1969). The dummies move
-//! with the edge of the model, not with the free field, and hold the free field's pore pressure
-//! (drained or impermeable as the case says). During static stages the sides behave as the
-//! walls they wrap ([`super::staged::Staged`]).
+//! impedances ρ C_p, ρ C_s of that particle's skeleton in its current state. Where the model
+//! moves like the free field the sides carry exactly the free-field stress; waves scattered by
+//! the model give a velocity difference that the dashpots absorb (Lysmer & Kuhlemeyer 1969).
+//! The dummies move with the edge of the model, not with the free field, and hold the free
+//! field's pore pressure (drained or impermeable as the case says). During static stages the
+//! sides behave as the walls they wrap ([`super::staged::Staged`]).
 
 use super::compliant_base::total_stress;
 use super::staged::DynamicSide;
