@@ -125,8 +125,10 @@ fn saturated_slope_with_free_field_sides_matches_a_four_times_wider_model() {
     // the sides' normal dashpots take the skeleton's impedance (theory.md 6.3, decision 46).
     // Measured: 4.2 / 6.4 / 1.4 % (crest, mid-slope, toe). Through case files with a 1 s
     // geostatic stage the same slopes gave 4.2 / 6.4 / 1.5 %, and 5.2 / 7.9 / 2.8 % with the
-    // undrained impedance the dashpots had before. The 8 % holds here too.
-    let duration = 3.0;
+    // undrained impedance the dashpots had before. The 8 % holds here too. 2 s of
+    // shaking instead of 3 s (the water's stiffness makes each step three times shorter): the
+    // largest differences of the 3 s runs were all before 1.2 s.
+    let duration = 2.0;
     let narrow = slope_histories(60.0, 23.0, duration, true);
     let wide = slope_histories(240.0, 113.0, duration, true);
     compare(&narrow, &wide, 8.0);
