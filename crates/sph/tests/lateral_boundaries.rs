@@ -118,7 +118,11 @@ fn slope_with_free_field_sides_matches_a_four_times_wider_model_over_the_whole_h
     compare(&narrow, &wide, 8.0);
 }
 
+// Not in CI: with the water's stiffness its 2 s cost about as much as the rest of this file,
+// and the clean-clone CI had reached 19 min 48 s with it (20 min budget). Run it with
+// `cargo test --release -p geosph-sph --test lateral_boundaries -- --ignored`.
 #[test]
+#[ignore = "about 75 s; the CI time budget: run with --ignored"]
 fn saturated_slope_with_free_field_sides_matches_a_four_times_wider_model() {
     // The same comparison with the foundation saturated and nearly undrained (see `saturate`):
     // the P waves the slope scatters reach the sides through soil whose water carries them, while
