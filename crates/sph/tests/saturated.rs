@@ -268,10 +268,7 @@ fn a_dry_layer_over_saturated_soil_is_an_impermeable_interface() {
             })
             .collect();
         assert_eq!(sand.len(), 40);
-        for &i in &sand {
-            sim.model_mut().particles.pore_pressure[i] += u0;
-            sim.model_mut().particles.stress[i] += geosph_core::Sym3::iso(u0);
-        }
+        add_excess_pore_pressure(&mut sim, &sand, |_| u0);
         let hold = [Stage {
             name: "hold".into(),
             kind: StageKind::Dynamic { damping: 30.0 },
@@ -297,6 +294,18 @@ fn a_dry_layer_over_saturated_soil_is_an_impermeable_interface() {
     assert!((under_clay - 1.0).abs() < 0.02, "{under_clay}");
     // The same sand with its surface exposed drains: the test can tell the two apart.
     assert!(exposed < 0.5, "{exposed}");
+}
+
+/// Adds the excess pore pressure `excess(y)` (Pa, y the elevation in m) to the particles
+/// `sand`, to their pore pressure and, undrained, to their total stress (the effective stress
+/// unchanged).
+fn add_excess_pore_pressure(sim: &mut Simulation, sand: &[usize], excess: impl Fn(f64) -> f64) {
+    let p = &mut sim.model_mut().particles;
+    for &i in sand {
+        let u = excess(p.position[i].y);
+        p.pore_pressure[i] += u;
+        p.stress[i] += geosph_core::Sym3::iso(u);
+    }
 }
 
 /// The 10 m column of the two dry-layer tests (4 × 20 particles of 0.5 m, E = 40 MPa, K_w =
@@ -461,12 +470,7 @@ fn the_pore_pressure_diffusion_leaves_a_linear_excess_head_alone_next_to_dry_soi
                 sim.model().particles.hydraulic[i] == geosph_sph::particles::Hydraulic::Saturated
             })
             .collect();
-        for &i in &sand {
-            let y = sim.model().particles.position[i].y;
-            let u = u0 * (5.0 - y) / 5.0;
-            sim.model_mut().particles.pore_pressure[i] += u;
-            sim.model_mut().particles.stress[i] += geosph_core::Sym3::iso(u);
-        }
+        add_excess_pore_pressure(&mut sim, &sand, |y| u0 * (5.0 - y) / 5.0);
         let shake = [Stage {
             name: "hold".into(),
             kind: StageKind::Dynamic { damping: 0.0 },
