@@ -137,7 +137,7 @@ fn liquefaction_slope_liquefies_and_spreads_further_with_the_semifluidised_model
     // squeezed the layer: 253 kPa (r_u 1.16) at the side against 194 kPa inside, +30 %; with the
     // skeleton's, 198 against 194 kPa, +2 % (theory.md 6.3, decision 46). The bound of 10 % is
     // about three times the plateau's own spread: the largest excess pressure of the top sand
-    // row between 20 and 60 m in, in the snapshots, lies within 3 % of its mean.
+    // row between 20 and 60 m in, in the snapshots, spans 238 to 254 kPa, within 3.3 % of its mean.
     let peak = |name: &str| {
         let (_, p) = probe(&sf_out, name, "excess_pore_pressure");
         p.into_iter().fold(0.0_f64, f64::max)
