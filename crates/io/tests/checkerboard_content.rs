@@ -60,8 +60,9 @@ fn elastic_slope_under_a_record() {
         "slope, no diffusion",
     );
     let damped = content(&elastic_slope(), &folder, "slope, defaults");
-    // Measured: velocity 4.8e-3 without the diffusions, 2.4e-4 with the defaults; shear
-    // stress 7.5e-3 and 6.2e-3.
+    // Measured: velocity 4.9e-3 without the diffusions, 2.5e-4 with the defaults; shear
+    // stress 7.5e-3 and 6.3e-3 (4.8e-3, 2.4e-4, 7.5e-3 and 6.2e-3 with the compliant base's
+    // first form, theory.md 6.4).
     judge(&plain, &damped, 10.0);
 }
 
@@ -164,10 +165,10 @@ fn liquefying_saturated_column() {
         "column, no diffusion",
     );
     let damped = content(&liquefying_column(), folder, "column, defaults");
-    // Measured: velocity 8.9e-3 without the velocity and stress diffusions, 3.5e-4 with the
-    // defaults; excess pore pressure 3.3e-4 and 1.2e-4 (5.0e-4 and 1.6e-4 before the
-    // pore-pressure diffusion, which both runs keep at its default, was on); shear stress
-    // 6.0e-3 and 1.3e-2.
+    // Measured: velocity 8.6e-3 without the velocity and stress diffusions, 2.7e-4 with the
+    // defaults; excess pore pressure 5.4e-4 and 1.4e-4; shear stress 6.2e-3 and 1.0e-2 (with
+    // the compliant base's first form, theory.md 6.4: 8.9e-3, 3.5e-4, 3.3e-4, 1.2e-4, 6.0e-3
+    // and 1.3e-2).
     judge(&plain, &damped, 10.0);
 }
 
@@ -180,8 +181,8 @@ fn liquefying_saturated_column_with_the_stress_diffusion() {
         Path::new("."),
         "column, delta_v = 0.1, delta_s = 0.1",
     );
-    // The 1e-3 on every field (measured: shear stress 7.2e-4, against 1.3e-2 with the
-    // velocity diffusion alone; velocity 1.4e-4; excess pore pressure 2.5e-5).
+    // The 1e-3 on every field (measured: shear stress 7.1e-4, against 1.0e-2 with the
+    // velocity diffusion alone; velocity 1.4e-4; excess pore pressure 3.9e-5).
     assert!(diffused.shear_stress.content() < 1e-3);
     assert!(diffused.velocity.content() < 1e-3);
     assert!(diffused.excess_pore_pressure.content() < 1e-3);

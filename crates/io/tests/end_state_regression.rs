@@ -36,6 +36,8 @@
 //!   pore-pressure diffusion; the diffusion's undrained speed now rounds `K_w/n/ρ` as the time
 //!   step does instead of `K_w/(n ρ)` (the slope: with the old rounding kept, all three digests
 //!   were unchanged, checked; the column's sand has no diffusion, the quickstart no water).
+//! - issue 15: the compliant base's dummies take the antisymmetric image of the soil through
+//!   the base line in σ_xy and σ_yy (theory.md 6.4, decision 66: all three).
 //!
 //! The three runs:
 //! - the built-in quickstart (layered elastic slope, free-field sides, compliant base, Ricker
@@ -290,7 +292,7 @@ fn quickstart_end_state_is_bitwise_unchanged() {
     check(
         "quickstart",
         end_state(&quickstart(), "quickstart"),
-        (0x1bff_e3c2_516d_ff7f, 1_127_000, &[2462, 2463]),
+        (0xf048_1f53_4ad9_a224, 1_127_000, &[2462, 2463]),
     );
 }
 
@@ -299,7 +301,7 @@ fn saturated_sanisand_sf_column_end_state_is_bitwise_unchanged() {
     check(
         "column",
         end_state(&saturated_column(), "column"),
-        (0x5f0a_c242_88ef_b83d, 24_424, &[3078, 1093, 17445]),
+        (0xfc5f_179b_7c79_0d64, 24_424, &[3078, 1093, 17445]),
     );
 }
 
@@ -308,6 +310,6 @@ fn saturated_free_field_slope_end_state_is_bitwise_unchanged() {
     check(
         "slope",
         end_state(&saturated_slope(), "slope"),
-        (0x39d3_2aec_3185_8c96, 192_500, &[1539, 1539, 7014]),
+        (0xc4a5_e0f7_b0d7_1b35, 192_500, &[1539, 1539, 7014]),
     );
 }

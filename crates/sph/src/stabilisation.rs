@@ -35,7 +35,7 @@ impl Default for StabilisationParams {
             // next to a wall or a free-field side runs away without it).
             pore_pressure_diffusion: 0.02,
             // theory.md 3.3: on by default since issue 15 (the liquefied lateral spread runs
-            // its record without a guard trip; it costs 4.5 and 8.4 % of V1's first two peaks).
+            // its record without a guard trip; it costs 0.3 and 1.9 % of V1's first two peaks).
             velocity_diffusion: 0.1,
             // theory.md 3.3: optional (a slope at rest creeps under it).
             stress_diffusion: 0.0,

@@ -1,6 +1,5 @@
 //! The particle-to-particle mode and its control (issue 15, theory.md 3.3): the V1 column on a
-//! compliant base with the artificial viscosity at 0.02 and the velocity and stress diffusions,
-//! against the
+//! compliant base with the artificial viscosity at 0.02 and the velocity diffusion, against the
 //! analytic layer response over a whole earthquake record and the transfer function of a pulse;
 //! the energy left in a matched column; the checkerboard content of the velocity and shear
 //! stress.
@@ -15,14 +14,16 @@ use geosph_sph::stage::{Stage, StageKind};
 use geosph_sph::verification::{SiteColumn, dft_amplitude, layer_transfer, pulse_energy_with};
 use geosph_sph::{RunProgress, SideCondition, Simulation};
 
-/// The stabilisation under test: viscosity 0.02 (the issue's ceiling), velocity and stress
-/// diffusion 0.1, no artificial stress (a gravity-free wave test, theory.md 3.2).
+/// The stabilisation under test: viscosity 0.02 (the issue's ceiling), the velocity diffusion
+/// at its default (0.1), no stress diffusion, no artificial stress (a gravity-free wave test,
+/// theory.md 3.2). The compliant base's antisymmetric dummies (theory.md 6.4, decision 66) are
+/// what lets the velocity diffusion alone meet the issue's bounds here.
 fn controlled() -> StabilisationParams {
     StabilisationParams {
         alpha: 0.02,
         artificial_stress: 0.0,
         velocity_diffusion: 0.1,
-        stress_diffusion: 0.1,
+        stress_diffusion: 0.0,
         ..StabilisationParams::default()
     }
 }
@@ -49,13 +50,13 @@ fn column_follows_the_layer_response_over_a_whole_record() {
         "whole record: rms difference {:.2} % of the analytic; checkerboard content: velocity {cv:.2e}, shear stress {ct:.2e}",
         100.0 * rms
     );
-    // The issue's 5 % rms over the whole record (measured 4.07 %; 5.02 % with the velocity
-    // diffusion alone, 4.37 % with neither diffusion: what remains is mostly the dispersion of
-    // the record's shortest waves, 10-20 Hz at 20-40 particles per wavelength).
+    // The issue's 5 % rms over the whole record (measured 2.92 %; 5.02 % with the base's first
+    // form, whose dummies all carried the base line's stress; what remains is mostly the
+    // dispersion of the record's shortest waves, 10-20 Hz at 20-40 particles per wavelength).
     assert!(rms < 0.05, "{rms}");
     // The issue's bound on the alternating part of the fields, 1e-3 of their energy
-    // (measured: velocity 5.7e-7, shear stress 1.3e-6; without the stress diffusion 6.6e-6 and
-    // 3.6e-4, with neither diffusion 6.0e-4 and 1.2e-3).
+    // (measured: velocity 6.9e-6, shear stress 3.6e-4; with the optional stress diffusion as well
+    // 5.7e-7 and 1.3e-6 with the base's first form; with neither diffusion 6.0e-4 and 1.2e-3).
     assert!(cv < 1e-3 && ct < 1e-3, "{cv} {ct}");
 }
 
@@ -87,10 +88,9 @@ fn transfer_function_peaks_with_the_mode_control() {
         let (f, peak) = largest(&freqs, &tf, fn_ - 0.4, fn_ + 0.4);
         println!("f{} = {f:.3} Hz ({fn_}), |H| = {peak:.3} ({amp:.3})", n + 1);
         // The issue's 1 % on the resonance frequencies, within the 0.005 Hz frequency grid
-        // (measured 0.0 and -0.27 %), and its 3 % on the peaks: 4.885 and 4.851 against 4.889
-        // (-0.1 %, -0.8 %; -4.4 % and -7.8 % with the velocity diffusion alone, whose cost came
-        // from the alternating stress that the compliant base pumps and the stress diffusion
-        // removes at its source, theory.md 3.3).
+        // (measured 0.0 and -0.13 %), and its 3 % on the peaks: 4.877 and 4.824 against 4.889
+        // (-0.2 %, -1.3 %; -4.4 % and -7.8 % with the base's first form, whose dummies all
+        // carried the base line's stress and fed the alternating mode, theory.md 6.4).
         assert!((f / fn_ - 1.0).abs() < 0.01, "{f}");
         assert!((peak / amp - 1.0).abs() < 0.03, "{peak}");
     }
@@ -109,8 +109,8 @@ fn matched_column_keeps_no_energy_after_the_pulse() {
         "energy left after the pulse: {:.2e} of the peak",
         late / peak
     );
-    // The issue's 1e-4 (measured 2.6e-8; 4.6e-4 with the velocity diffusion alone, 3e-4 with
-    // the viscosity 0.1 and no diffusion).
+    // The issue's 1e-4 (measured 2.7e-7; 4.6e-4 with the base's first form, 3e-4 with the
+    // viscosity 0.1 and no diffusion).
     assert!(late / peak < 1e-4, "{}", late / peak);
 }
 

@@ -11,8 +11,16 @@
 //! dummy; the dummies move with it. During static stages the base behaves as the wall it wraps
 //! ([`super::staged::Staged`]).
 //!
-//! The particle above each dummy is found once, at the switch into the dynamic stage, so that
-//! the static reference `σ_r,s` and the current `σ_r` always belong to the same particle.
+//! The two prescribed components are not given to every dummy alike: (63) is the stress *on the
+//! base line*, and a dummy at depth `d` below it takes the antisymmetric image
+//! `2 σ_base − σ_m` of the soil's change at its mirror point `d` above the line (theory.md 6.4,
+//! decision 66). The dynamic stress is then continuous and linear through the base, as the
+//! corrected sums need it to be: a layer of dummies all carrying the line's value is a jump
+//! one particle below the bottom row, which loads the rows above unevenly and feeds the
+//! particle-to-particle mode; in the V1 column that cost 4–16 % of the resonance peaks.
+//!
+//! The particles above and the mirror partners are found once, at the switch into the dynamic
+//! stage, so that each static reference and its current value always belong to the same particle.
 
 use super::staged::DynamicSide;
 use super::walls::Wall;
@@ -46,6 +54,10 @@ pub struct CompliantBase {
     static_stress: Vec<Sym3>,
     /// Total stress of the particle above at the switch (σ_r,s).
     static_above: Vec<Sym3>,
+    /// Real particle at each dummy's mirror point above the base line, fixed at the switch.
+    mirror: Vec<Option<u32>>,
+    /// Total stress of the mirror partner at the switch.
+    static_mirror: Vec<Sym3>,
 }
 
 impl CompliantBase {
@@ -64,6 +76,8 @@ impl CompliantBase {
             above: vec![None; n],
             static_stress: vec![Sym3::ZERO; n],
             static_above: vec![Sym3::ZERO; n],
+            mirror: vec![None; n],
+            static_mirror: vec![Sym3::ZERO; n],
         }
     }
 
@@ -100,6 +114,13 @@ impl DynamicSide for CompliantBase {
             self.above[k] = a.map(|a| a as u32);
             self.static_stress[k] = total_stress(particles, b);
             self.static_above[k] = a.map_or(Sym3::ZERO, |a| total_stress(particles, a));
+            let depth = line - particles.position[b].y;
+            // A dummy beyond the side of the model (the corner under a side wall) pairs with
+            // the nearest real particle at its mirror height, the edge column's: the image the
+            // side's own mirror would give.
+            let m = Wall::nearest_real(particles, ctx, Vec2::new(x, line + depth));
+            self.mirror[k] = m.map(|m| m as u32);
+            self.static_mirror[k] = m.map_or(Sym3::ZERO, |m| total_stress(particles, m));
         }
     }
 
@@ -123,12 +144,27 @@ impl DynamicSide for CompliantBase {
                     let vb = particles.velocity[a];
                     let now = total_stress(particles, a);
                     let before = self.static_above[k];
-                    let dynamic = Sym3::new(
+                    let on_line = Sym3::new(
                         now.xx - before.xx,
                         zr * (vb.y - 2.0 * v_in.y),
                         now.zz - before.zz,
                         zs * (vb.x - 2.0 * v_in.x),
                     );
+                    // The antisymmetric image through the base line of the prescribed
+                    // components (module doc); a dummy without a mirror partner takes the
+                    // line's value.
+                    let dynamic = match self.mirror[k] {
+                        Some(m) => {
+                            let dm = total_stress(particles, m as usize) - self.static_mirror[k];
+                            Sym3::new(
+                                on_line.xx,
+                                2.0 * on_line.yy - dm.yy,
+                                on_line.zz,
+                                2.0 * on_line.xy - dm.xy,
+                            )
+                        }
+                        None => on_line,
+                    };
                     let total = self.static_stress[k] + dynamic;
                     // The pore pressure of the dummy keeps the ghost role of an impermeable
                     // base (theory.md 6.4); the prescribed quantity is the total stress.
@@ -153,6 +189,8 @@ impl DynamicSide for CompliantBase {
         e.put(&self.above);
         e.put(&self.static_stress);
         e.put(&self.static_above);
+        e.put(&self.mirror);
+        e.put(&self.static_mirror);
     }
 
     fn restore_state(
@@ -165,6 +203,9 @@ impl DynamicSide for CompliantBase {
         super::check_indices("compliant-base neighbours", &self.above, n_particles)?;
         self.static_stress = d.column("compliant-base static stress", n)?;
         self.static_above = d.column("compliant-base static stress above", n)?;
+        self.mirror = d.column("compliant-base mirror partners", n)?;
+        super::check_indices("compliant-base mirror partners", &self.mirror, n_particles)?;
+        self.static_mirror = d.column("compliant-base static stress of the mirror partners", n)?;
         Ok(())
     }
 }
