@@ -3,7 +3,8 @@
 //!
 //! A stress that alternates from one particle row to the next has no corrected SPH divergence,
 //! so it drives no motion and neither the artificial viscosity nor the velocity diffusion can
-//! remove it: it stays frozen in (the compliant base pumps one, plastic yielding can leave one).
+//! remove it: it stays frozen in (the geostatic stage and plastic yielding leave one,
+//! theory.md 3.3).
 //! The term is eq. 26 applied to each component of σ' between real particles of the same
 //! material, with the gradient-corrected bracket that vanishes for a linear field:
 //!
