@@ -3,7 +3,8 @@
 //! velocity and shear-stress fields, for a set of artificial-viscosity, velocity-diffusion and
 //! stress-diffusion coefficients.
 //!
-//! Run: `cargo run --release --example mode_control -- <record.AT2> [alpha:delta_v[:delta_s] ...]`
+//! Run: `cargo run --release --example mode_control -- <record.AT2> [alpha:delta_v[:delta_s] ...]`;
+//! the Courant number is `GEOSPH_CFL` (0.1 without it).
 
 use geosph_motion::{Accelerogram, Format, Motion, Processing, Units, process};
 use geosph_sph::verification::SiteColumn;
@@ -35,7 +36,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     for c in settings {
         let (alpha, delta_v, delta_s) = c;
-        let column = SiteColumn::v1(coefficients::stabilisation(c));
+        let column = SiteColumn {
+            cfl: coefficients::cfl(),
+            ..SiteColumn::v1(coefficients::stabilisation(c))
+        };
         let t = std::time::Instant::now();
         let h = column.respond(Motion::Record(record.clone()), duration, 0.005)?;
         let peak = h.analytic.iter().fold(0.0f64, |m, v| m.max(v.abs()));

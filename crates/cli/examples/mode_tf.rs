@@ -2,7 +2,8 @@
 //! stress-diffusion coefficients (theory.md 3.3): how much each costs the transfer function,
 //! mode by mode.
 //!
-//! Run: `cargo run --release --example mode_tf -- [alpha:delta_v[:delta_s] ...]`
+//! Run: `cargo run --release --example mode_tf -- [alpha:delta_v[:delta_s] ...]`; the Courant
+//! number is `GEOSPH_CFL` (0.1 without it).
 
 use geosph_motion::{Motion, Ricker};
 use geosph_sph::verification::{SiteColumn, dft_amplitude, layer_transfer};
@@ -14,7 +15,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for a in std::env::args().skip(1) {
         let c = coefficients::parse(&a)?;
         let (alpha, delta_v, delta_s) = c;
-        let column = SiteColumn::v1(coefficients::stabilisation(c));
+        let column = SiteColumn {
+            cfl: coefficients::cfl(),
+            ..SiteColumn::v1(coefficients::stabilisation(c))
+        };
         let ricker = Ricker::new(0.01, 8.0);
         let h = column.respond(Motion::Ricker(ricker), 10.0, 0.005)?;
         let freqs: Vec<f64> = (0..=3000).map(|k| 0.2 + k as f64 * 0.005).collect();

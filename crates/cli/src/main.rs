@@ -70,8 +70,8 @@ enum Command {
     },
     /// Time the standard performance workloads (output off) and print particle-steps per second.
     Bench {
-        /// elastic-slope, liquefaction-slope, scaled, or all (default: elastic-slope and
-        /// liquefaction-slope).
+        /// elastic-slope, liquefaction-slope, liquefied-slope (the same with its sand liquefied
+        /// first), scaled, or all (default: the three slopes).
         #[arg(long)]
         workload: Option<String>,
         /// Steps to time.

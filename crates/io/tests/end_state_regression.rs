@@ -38,6 +38,9 @@
 //!   were unchanged, checked; the column's sand has no diffusion, the quickstart no water).
 //! - issue 15: the compliant base's dummies take the antisymmetric image of the soil through
 //!   the base line in σ_xy and σ_yy (theory.md 6.4, decision 66: all three).
+//! - issue 16: the default Courant number is 0.4 instead of 0.1 (theory.md 4.2, decision 67:
+//!   all three take a quarter of the steps; the compliant base's new dashpot limit does not
+//!   bind in any of them, their bottom layer being the half-space's own rock).
 //!
 //! The three runs:
 //! - the built-in quickstart (layered elastic slope, free-field sides, compliant base, Ricker
@@ -292,7 +295,7 @@ fn quickstart_end_state_is_bitwise_unchanged() {
     check(
         "quickstart",
         end_state(&quickstart(), "quickstart"),
-        (0xf048_1f53_4ad9_a224, 1_127_000, &[2462, 2463]),
+        (0x69f4_44e0_6dc0_3f5e, 1_127_000, &[616, 616]),
     );
 }
 
@@ -301,7 +304,7 @@ fn saturated_sanisand_sf_column_end_state_is_bitwise_unchanged() {
     check(
         "column",
         end_state(&saturated_column(), "column"),
-        (0xfc5f_179b_7c79_0d64, 24_424, &[3078, 1093, 17445]),
+        (0x1e62_097f_1b87_81bd, 24_424, &[770, 338, 4362]),
     );
 }
 
@@ -310,6 +313,6 @@ fn saturated_free_field_slope_end_state_is_bitwise_unchanged() {
     check(
         "slope",
         end_state(&saturated_slope(), "slope"),
-        (0xc4a5_e0f7_b0d7_1b35, 192_500, &[1539, 1539, 7014]),
+        (0x38b0_6fa4_2638_2c55, 192_500, &[385, 385, 1754]),
     );
 }

@@ -35,6 +35,9 @@ pub struct TimeStepLimits {
     pub fastest_wave: f64,
     /// Largest pore-pressure diffusivity D, m²/s.
     pub largest_diffusivity: f64,
+    /// Stability limit of the boundaries' explicit dashpots (the compliant base while
+    /// shaking), s; infinite without one.
+    pub boundary: f64,
 }
 
 /// Adds the time since `*t` to `acc` and restarts `*t`.
@@ -273,7 +276,7 @@ impl Model {
             return dt;
         }
         let limits = self.time_step_limits_for(pore_pressure);
-        limits.cfl.min(limits.diffusion)
+        limits.cfl.min(limits.diffusion).min(limits.boundary)
     }
 
     /// The two limits of eq. 27 at the current evaluation for a shaking step: the CFL limit
@@ -323,6 +326,11 @@ impl Model {
             },
             fastest_wave: fastest,
             largest_diffusivity: diffusivity,
+            boundary: self
+                .boundaries
+                .iter()
+                .map(|b| b.time_step_limit(p))
+                .fold(f64::INFINITY, f64::min),
         }
     }
 

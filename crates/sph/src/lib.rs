@@ -22,6 +22,7 @@ pub mod integrator;
 pub mod interpolation;
 pub mod kernel;
 pub mod lattice;
+pub mod liquefied_state;
 pub mod material;
 pub mod model;
 pub mod momentum;

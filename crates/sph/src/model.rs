@@ -33,6 +33,10 @@ pub enum InitialStress {
     K0,
 }
 
+/// The default Courant number C_CFL of eq. 27 (theory.md 4.2: the largest value verified on the
+/// V1 column, the elastic slope and the lateral spread, with a margin).
+pub const DEFAULT_CFL: f64 = 0.4;
+
 /// Solver settings that hold for the whole run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Settings {
@@ -51,12 +55,13 @@ pub struct Settings {
 }
 
 impl Settings {
-    /// Dry settings: h = 1.2 Δx, gravity `gravity`, Courant number 0.1, diffusion number 0.1.
+    /// Dry settings: h = 1.2 Δx, gravity `gravity`, Courant number [`DEFAULT_CFL`], diffusion
+    /// number 0.1.
     pub fn dry(gravity: f64) -> Self {
         Settings {
             smoothing_ratio: 1.2,
             gravity,
-            cfl: 0.1,
+            cfl: DEFAULT_CFL,
             fixed_time_step: None,
             diffusion_number: 0.1,
             water: None,

@@ -455,6 +455,8 @@ pub struct SiteColumn {
     pub rho_r: f64,
     /// Stabilisation of the shaking stage.
     pub stabilisation: StabilisationParams,
+    /// Courant number C_CFL of theory.md eq. 27 (–).
+    pub cfl: f64,
 }
 
 /// The response of a [`SiteColumn`] to an input motion.
@@ -499,6 +501,7 @@ impl SiteColumn {
             vr: 400.0,
             rho_r: 2200.0,
             stabilisation,
+            cfl: Settings::dry(0.0).cfl,
         }
     }
 
@@ -519,6 +522,7 @@ impl SiteColumn {
         use geosph_motion::Component;
         let vp_r = self.vr * (2.0 * (1.0 - 0.25) / (1.0 - 2.0 * 0.25f64)).sqrt();
         let mut spec = elastic_periodic_column("layer", self.dx, self.rows, self.rho, self.vs, 0.3);
+        spec.settings.cfl = self.cfl;
         spec.base_motion = Some((motion, Component::Horizontal));
         spec.sides.base.seismic = SeismicSide::Compliant(HalfSpace {
             density: self.rho_r,

@@ -36,9 +36,10 @@ fn time_step_far_above_the_cfl_limit_stops_within_a_few_steps() {
             .evaluate(&StepMode::default(), 0.0, SideProfiles::default())
             .unwrap()
     };
-    // CFL number 0.1 gives `stable`; 50 times that is a Courant number of 5, far beyond the
-    // Leap-Frog limit (about 1): the shortest modes grow by orders of magnitude per step.
-    spec.settings.fixed_time_step = Some(50.0 * stable);
+    // The default Courant number gives `stable`; the step of a Courant number of 5 is far
+    // beyond the Leap-Frog limit (about 1): the shortest modes grow by orders of magnitude per
+    // step.
+    spec.settings.fixed_time_step = Some(5.0 / spec.settings.cfl * stable);
     let mut sim = Simulation::build(spec).unwrap();
     let err = sim.run(&shaking(10.0), &mut NoObserver).unwrap_err();
     let SimulationError::Guard(v) = &err else {

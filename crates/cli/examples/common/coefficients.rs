@@ -30,3 +30,12 @@ pub fn stabilisation((alpha, delta_v, delta_s): Coefficients) -> StabilisationPa
         ..StabilisationParams::default()
     }
 }
+
+/// The Courant number of the `GEOSPH_CFL` environment variable, 0.1 (the default) without it.
+#[allow(dead_code)]
+pub fn cfl() -> f64 {
+    std::env::var("GEOSPH_CFL")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0.1)
+}

@@ -6,6 +6,10 @@
 //! - `elastic-slope`: the seed's elastic slope (23,250 particles at 0.2 m);
 //! - `liquefaction-slope`: the seed's liquefaction slope (SANISAND-Sf sand, MCC clay, elastic
 //!   bedrock; about 23,500 particles at 0.5 m);
+//! - `liquefied-slope`: the liquefaction slope with its sand liquefied before the timed steps
+//!   (every saturated sand particle driven at its material point through undrained cyclic shear
+//!   to 5 % of its initial mean effective stress, `geosph_sph::liquefied_state`), so that the
+//!   constitutive update is timed in the semifluidised state a lateral spread reaches;
 //! - `scaled`: the elastic slope with `scale` times as many particles (spacing 0.2/√scale).
 
 use crate::Failure;
@@ -66,14 +70,17 @@ fn workload_text(name: &str, scale: f64) -> anyhow::Result<String> {
     };
     match name {
         "elastic-slope" => Ok(replace_motion(geosph_io::templates::ELASTIC_SLOPE)),
-        "liquefaction-slope" => Ok(replace_motion(geosph_io::templates::LIQUEFACTION_SLOPE)),
+        "liquefaction-slope" | "liquefied-slope" => {
+            Ok(replace_motion(geosph_io::templates::LIQUEFACTION_SLOPE))
+        }
         "scaled" => {
             let dx = 0.2 / scale.sqrt();
             let text = replace_motion(geosph_io::templates::ELASTIC_SLOPE);
             Ok(text.replace("spacing = 0.2\n", &format!("spacing = {dx}\n")))
         }
         other => Err(anyhow::anyhow!(
-            "unknown workload `{other}` (expected elastic-slope, liquefaction-slope or scaled)"
+            "unknown workload `{other}` (expected elastic-slope, liquefaction-slope, \
+             liquefied-slope or scaled)"
         )),
     }
 }
@@ -110,6 +117,21 @@ pub fn run_workload(name: &str, steps: u64, scale: f64) -> anyhow::Result<BenchR
     )?;
     let stab = plan.stages[0].stabilisation;
     let mut sim = Simulation::build(plan.model)?;
+    if name == "liquefied-slope" {
+        let settings = geosph_sph::liquefied_state::Liquefaction::default();
+        let start = Instant::now();
+        let r = geosph_sph::liquefied_state::liquefy(sim.model_mut(), &settings)?;
+        eprintln!(
+            "liquefied-slope: {} sand particles ({} distinct states) driven in {:.1} s; {} reached \
+             p'/p'0 = {}, mean p'/p'0 {:.3}",
+            r.particles,
+            r.distinct_states,
+            start.elapsed().as_secs_f64(),
+            r.liquefied,
+            settings.target_ratio,
+            r.mean_ratio
+        );
+    }
     let mode = StepMode {
         stabilisation: stab,
         ..StepMode::default()
@@ -190,7 +212,7 @@ pub fn print_table(r: &BenchResult) {
     }
 }
 
-/// `geosph bench`: times the chosen workloads (default: the two slopes) and prints a table or
+/// `geosph bench`: times the chosen workloads (default: the three slopes) and prints a table or
 /// JSON lines.
 pub fn bench(
     workload: Option<&str>,
@@ -206,8 +228,13 @@ pub fn bench(
         )));
     }
     let names: Vec<&str> = match workload {
-        None => vec!["elastic-slope", "liquefaction-slope"],
-        Some("all") => vec!["elastic-slope", "liquefaction-slope", "scaled"],
+        None => vec!["elastic-slope", "liquefaction-slope", "liquefied-slope"],
+        Some("all") => vec![
+            "elastic-slope",
+            "liquefaction-slope",
+            "liquefied-slope",
+            "scaled",
+        ],
         Some(w) => vec![w],
     };
     for name in names {

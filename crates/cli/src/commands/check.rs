@@ -11,10 +11,25 @@ use geosph_sph::boundary::walls::Side;
 use geosph_sph::stage::{PorePressure, Stage, StageKind, StepMode};
 use std::path::Path;
 
-/// Cost of one (real + boundary) particle-step of an elastic model, measured on the quickstart
-/// case on the reference 2-core machine (970 ns with 1 thread, 670 ns with 2); used only for
-/// the run-time estimate of `check`.
-const NS_PER_PARTICLE_STEP: [f64; 2] = [970.0, 670.0];
+/// Measured cost of one real particle-step (boundary particles and free-field columns
+/// included in the time), ns, with 1 and 2 threads, from `geosph bench` on the reference 2-core
+/// machine (BENCHMARKS.md); used only for the run-time estimate of `check`.
+#[derive(Debug, Clone, Copy)]
+struct Rate {
+    /// A dry model (workload `elastic-slope`).
+    dry: [f64; 2],
+    /// A saturated model before its sand liquefies (`liquefaction-slope`).
+    saturated: [f64; 2],
+    /// The same with its sand liquefied (`liquefied-slope`).
+    liquefied: [f64; 2],
+}
+
+/// The rates of [`Rate`] as measured (BENCHMARKS.md, "Results").
+const RATE: Rate = Rate {
+    dry: [853.0, 465.0],
+    saturated: [1048.0, 579.0],
+    liquefied: [1048.0, 579.0],
+};
 
 /// `geosph check CASE`: loads and builds the case, evaluates its first step and prints the
 /// derived numbers.
@@ -38,7 +53,7 @@ pub fn check(case: &Path, force: bool) -> Result<(), Failure> {
         outln!("{line}");
     }
     outln!("{}", time_step(&plan, &sim, dt));
-    let mut steps_total = 0.0;
+    let (mut steps_geostatic, mut steps_dynamic) = (0.0, 0.0);
     // A geostatic stage holds the pore pressure, so its step is the skeleton's (larger for
     // saturated soil, theory.md 4.2).
     let held = sim.model().time_step_limits_for(PorePressure::Hold);
@@ -46,13 +61,23 @@ pub fn check(case: &Path, force: bool) -> Result<(), Failure> {
         Some(fixed) => fixed,
         None => held.cfl.min(held.diffusion),
     };
+    // The compliant base's dashpots limit the step once the shaking has switched them on.
+    let dt_base = dashpot_limit(&plan, &sim);
+    if dt_base < dt {
+        outln!(
+            "time step while shaking: {dt_base:.4e} s (the compliant base's dashpots, theory.md 4.2)"
+        );
+    }
     for s in &plan.stages {
         let stage_dt = match s.mode().pore_pressure {
             PorePressure::Hold => dt_held,
-            PorePressure::Integrate => dt,
+            PorePressure::Integrate => dt.min(dt_base),
         };
         let steps = (s.duration / stage_dt).ceil();
-        steps_total += steps;
+        match s.kind {
+            StageKind::Geostatic { .. } => steps_geostatic += steps,
+            StageKind::Dynamic { .. } => steps_dynamic += steps,
+        }
         outln!("{}", stage(s, steps));
     }
     let n_total = sim.model().particles.len();
@@ -63,8 +88,49 @@ pub fn check(case: &Path, force: bool) -> Result<(), Failure> {
         bytes / n_total,
         sim.model().candidate_pairs()
     );
-    outln!("{}", run_time(steps_total * n_total as f64));
+    let materials = sim.model().materials();
+    let saturated = materials.iter().any(|m| m.saturated.is_some());
+    let sand = materials
+        .iter()
+        .any(|m| m.saturated.is_some() && m.model.name().starts_with("sanisand"));
+    outln!(
+        "{}",
+        run_time(
+            steps_geostatic,
+            steps_dynamic,
+            sim.model().particles.n_real as f64,
+            saturated,
+            sand
+        )
+    );
     Ok(())
+}
+
+/// The compliant base's time-step limit for the lightest particle of the bottom row (infinite
+/// without a compliant base or with a fixed step).
+fn dashpot_limit(plan: &Plan, sim: &Simulation) -> f64 {
+    let Some(half_space) = plan.model.sides.compliant_base() else {
+        return f64::INFINITY;
+    };
+    if plan.model.settings.fixed_time_step.is_some() {
+        return f64::INFINITY;
+    }
+    let p = &sim.model().particles;
+    let n = p.n_real;
+    let spacing = plan.model.lattice.spacing;
+    let bottom = p.position[..n]
+        .iter()
+        .fold(f64::INFINITY, |m, x| m.min(x.y));
+    (0..n)
+        .filter(|&i| p.position[i].y < bottom + 0.5 * spacing)
+        .map(|i| {
+            geosph_sph::boundary::compliant_base::dashpot_time_step(
+                half_space,
+                p.density[i],
+                spacing,
+            )
+        })
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// The size of the model against the resource limits.
@@ -126,6 +192,11 @@ fn time_step(plan: &Plan, sim: &Simulation, dt: f64) -> String {
     let limits = sim.model().time_step_limits();
     let limit = if plan.model.settings.fixed_time_step.is_some() {
         "fixed in [solver]".to_string()
+    } else if limits.boundary < limits.cfl.min(limits.diffusion) {
+        format!(
+            "the compliant base's dashpots, theory.md 4.2; CFL limit {:.4e} s",
+            limits.cfl
+        )
     } else if limits.diffusion < limits.cfl {
         format!(
             "pore-pressure diffusion limit, D = {:.3e} m²/s; CFL limit {:.4e} s",
@@ -173,17 +244,41 @@ fn stage(s: &Stage, steps: f64) -> String {
     )
 }
 
-/// The run-time estimate for so many (real + boundary) particle-steps on the threads in use.
-fn run_time(particle_steps: f64) -> String {
+/// Nanoseconds per real particle-step at `rate` ([1 thread, 2 threads]) on the threads in use.
+fn ns_per_particle_step(rate: [f64; 2]) -> f64 {
     let threads = rayon::current_num_threads();
-    let ns = if threads >= 2 {
-        NS_PER_PARTICLE_STEP[1] * 2.0 / threads as f64
+    if threads >= 2 {
+        rate[1] * 2.0 / threads as f64
     } else {
-        NS_PER_PARTICLE_STEP[0]
-    };
-    format!(
-        "estimated run time: {} on {} thread(s) (at most; geostatic stages may stop earlier)",
-        progress::format_duration(particle_steps * ns * 1e-9),
-        threads
-    )
+        rate[0]
+    }
+}
+
+/// The run-time estimate from the steps of the geostatic and the dynamic stages of a model of
+/// `n_real` particles, `saturated` or dry, with or without a sand that may liquefy.
+fn run_time(geostatic: f64, dynamic: f64, n_real: f64, saturated: bool, sand: bool) -> String {
+    let threads = rayon::current_num_threads();
+    let base = if saturated { RATE.saturated } else { RATE.dry };
+    let low = (geostatic + dynamic) * n_real * ns_per_particle_step(base) * 1e-9;
+    let at_most = "at most; geostatic stages may stop earlier";
+    if sand {
+        let high = low
+            + dynamic
+                * n_real
+                * (ns_per_particle_step(RATE.liquefied) - ns_per_particle_step(base))
+                * 1e-9;
+        format!(
+            "estimated run time: {} to {} on {} thread(s) ({at_most}; the longer figure if all the \
+             sand liquefies early in the shaking)",
+            progress::format_duration(low),
+            progress::format_duration(high),
+            threads
+        )
+    } else {
+        format!(
+            "estimated run time: {} on {} thread(s) ({at_most})",
+            progress::format_duration(low),
+            threads
+        )
+    }
 }

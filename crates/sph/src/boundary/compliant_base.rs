@@ -90,6 +90,20 @@ impl CompliantBase {
     }
 }
 
+/// The dashpot number `C_b` of the compliant base's time-step limit
+/// `Δt ≤ C_b ρ Δx / (ρ_r C_p)` (theory.md 4.2): the dashpots act on the bottom row through the
+/// predicted velocity of step 1 of 4.1, an explicit damping that is stable only while it takes
+/// out less than about the whole velocity of that row in one step.
+pub const DASHPOT_NUMBER: f64 = 0.5;
+
+/// The compliant base's time-step limit `C_b ρ Δx / (ρ_r max(C_p, C_s))` for a bottom-row
+/// particle of density `density` (kg/m³) and the spacing `spacing` (m), s.
+pub fn dashpot_time_step(half_space: &HalfSpace, density: f64, spacing: f64) -> f64 {
+    // The stiffer of the two dashpots on the particle's mass per unit base length, ρ Δx.
+    let z = half_space.density * half_space.p_wave_speed.max(half_space.s_wave_speed);
+    DASHPOT_NUMBER * density * spacing / z
+}
+
 /// Total stress σ' − p_w I of particle `i`.
 #[inline]
 pub(crate) fn total_stress(p: &Particles, i: usize) -> Sym3 {
@@ -183,6 +197,21 @@ impl DynamicSide for CompliantBase {
                 }
             }
         }
+    }
+
+    fn time_step_limit(&self, particles: &Particles) -> f64 {
+        // The lightest bottom-row particle.
+        self.above
+            .iter()
+            .flatten()
+            .map(|&a| {
+                dashpot_time_step(
+                    &self.half_space,
+                    particles.density[a as usize],
+                    self.spacing,
+                )
+            })
+            .fold(f64::INFINITY, f64::min)
     }
 
     fn save_state(&self, e: &mut Encoder) {

@@ -79,6 +79,12 @@ pub trait BoundaryCondition: Send + Sync + std::fmt::Debug {
     /// Moves the boundary particles over `dt` (`stage_time_mid` is the half-step time).
     fn advance(&mut self, particles: &mut Particles, stage_time_mid: f64, dt: f64);
 
+    /// The largest time step this condition is stable with (its explicit dashpots, theory.md
+    /// 4.2), s; infinite for a condition without such a limit.
+    fn time_step_limit(&self, _particles: &Particles) -> f64 {
+        f64::INFINITY
+    }
+
     /// Writes the state this condition keeps between steps (what it recorded at a stage
     /// switch, whether its dynamic mode is on), for checkpoints. The particles are saved by
     /// the caller.

@@ -31,6 +31,12 @@ pub trait DynamicSide: Send + Sync + std::fmt::Debug {
         what: Assignment,
     );
 
+    /// The largest time step the dynamic side is stable with, s (see
+    /// [`BoundaryCondition::time_step_limit`]); infinite by default.
+    fn time_step_limit(&self, _particles: &Particles) -> f64 {
+        f64::INFINITY
+    }
+
     /// Writes what the switch recorded, for checkpoints.
     fn save_state(&self, e: &mut Encoder);
 
@@ -111,6 +117,14 @@ impl<D: DynamicSide> BoundaryCondition for Staged<D> {
             drift(particles, self.wall.particles(), dt);
         } else {
             self.wall.advance(particles, stage_time_mid, dt);
+        }
+    }
+
+    fn time_step_limit(&self, particles: &Particles) -> f64 {
+        if self.active {
+            self.dynamic.time_step_limit(particles)
+        } else {
+            f64::INFINITY
         }
     }
 
