@@ -61,7 +61,7 @@ fn elastic_slope_under_a_record() {
     );
     let damped = content(&elastic_slope(), &folder, "slope, defaults");
     // Measured: velocity 4.9e-3 without the diffusions, 2.5e-4 with the defaults; shear
-    // stress 7.5e-3 and 6.3e-3, the same at the Courant numbers of 0.1 and 0.4 (4.8e-3, 2.4e-4,
+    // stress 7.5e-3 and 6.3e-3, the same at the Courant numbers of 0.1, 0.2 and 0.4 (4.8e-3, 2.4e-4,
     // 7.5e-3 and 6.2e-3 with the compliant base's first form, theory.md 6.4).
     judge(&plain, &damped, 10.0);
 }
@@ -167,7 +167,7 @@ fn liquefying_saturated_column() {
     let damped = content(&liquefying_column(), folder, "column, defaults");
     // Measured: velocity 8.6e-3 without the velocity and stress diffusions, 2.7e-4 with the
     // defaults; excess pore pressure 5.4e-4 and 1.3e-4; shear stress 6.2e-3 and 1.3e-2 (1.0e-2
-    // with the Courant number of 0.1 used before issue 16, theory.md 4.2; with the compliant
+    // with the Courant number of 0.1 used before issue 16, theory.md 4.2, the same at 0.4; with the compliant
     // base's first form, theory.md 6.4: 8.9e-3, 3.5e-4, 3.3e-4, 1.2e-4, 6.0e-3 and 1.3e-2).
     judge(&plain, &damped, 10.0);
 }

@@ -38,9 +38,9 @@
 //!   were unchanged, checked; the column's sand has no diffusion, the quickstart no water).
 //! - issue 15: the compliant base's dummies take the antisymmetric image of the soil through
 //!   the base line in σ_xy and σ_yy (theory.md 6.4, decision 66: all three).
-//! - issue 16: the default Courant number is 0.4 instead of 0.1 (theory.md 4.2, decision 67:
-//!   all three take a quarter of the steps; the compliant base's new dashpot limit does not
-//!   bind in any of them, their bottom layer being the half-space's own rock).
+//! - issue 16: the default Courant number is 0.2 instead of 0.1 (theory.md 4.2, decision 67:
+//!   all three take half the steps; the compliant base's new dashpot limit does not bind in
+//!   any of them, their bottom layer being the half-space's own rock).
 //!
 //! The three runs:
 //! - the built-in quickstart (layered elastic slope, free-field sides, compliant base, Ricker
@@ -295,7 +295,7 @@ fn quickstart_end_state_is_bitwise_unchanged() {
     check(
         "quickstart",
         end_state(&quickstart(), "quickstart"),
-        (0x69f4_44e0_6dc0_3f5e, 1_127_000, &[616, 616]),
+        (0xde53_36d8_2d5e_2dcb, 1_127_000, &[1231, 1232]),
     );
 }
 
@@ -304,7 +304,7 @@ fn saturated_sanisand_sf_column_end_state_is_bitwise_unchanged() {
     check(
         "column",
         end_state(&saturated_column(), "column"),
-        (0x1e62_097f_1b87_81bd, 24_424, &[770, 338, 4362]),
+        (0x1063_09c0_1ab8_280b, 24_424, &[1539, 590, 8723]),
     );
 }
 
@@ -313,6 +313,6 @@ fn saturated_free_field_slope_end_state_is_bitwise_unchanged() {
     check(
         "slope",
         end_state(&saturated_slope(), "slope"),
-        (0x38b0_6fa4_2638_2c55, 192_500, &[385, 385, 1754]),
+        (0xcc5a_c277_c3b7_9881, 192_500, &[770, 770, 3507]),
     );
 }

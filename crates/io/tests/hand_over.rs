@@ -160,7 +160,7 @@ fn check(cases: &[(&str, &str, bool)]) {
 #[test]
 fn slopes_at_equilibrium_stay_still_under_a_null_motion() {
     let sanisand = sand("sanisand");
-    // Measured: 0.025, 0.027 and 0.025 mm, the same at the Courant numbers of 0.1 and 0.4
+    // Measured: 0.025, 0.027 and 0.025 mm, the same at the Courant numbers of 0.1, 0.2 and 0.4
     // (0.041, 0.049 and 0.039 mm with the compliant base's first form, theory.md 6.4).
     check(&[
         ("MCC, dry", MCC, false),
@@ -171,9 +171,9 @@ fn slopes_at_equilibrium_stay_still_under_a_null_motion() {
 
 /// The saturated sand slopes, whose body lies above the water table: before the table was the
 /// phreatic level (theory.md 2.10) that body was saturated with zero pore pressure, and they
-/// moved 0.25 mm (SANISAND) and 0.28 mm (SANISAND-Sf); measured now 0.024 and 0.045 mm (0.050
-/// for SANISAND-Sf at the Courant number of 0.1 used before issue 16; 0.036 and 0.043 mm with
-/// the compliant base's first form, theory.md 6.4).
+/// moved 0.25 mm (SANISAND) and 0.28 mm (SANISAND-Sf); measured now 0.024 and 0.050 mm (0.045
+/// for SANISAND-Sf at a Courant number of 0.4; 0.036 and 0.043 mm with the compliant base's
+/// first form, theory.md 6.4).
 #[test]
 fn saturated_sand_slopes_at_equilibrium_stay_still_under_a_null_motion() {
     let semifluid = format!("{}\n{SEMIFLUID}", sand("sanisand-sf"));

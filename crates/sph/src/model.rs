@@ -34,8 +34,8 @@ pub enum InitialStress {
 }
 
 /// The default Courant number C_CFL of eq. 27 (theory.md 4.2: the largest value verified on the
-/// V1 column, the elastic slope and the lateral spread, with a margin).
-pub const DEFAULT_CFL: f64 = 0.4;
+/// V1 column, the elastic slope and the lateral spread at 2.5 m and 1.25 m).
+pub const DEFAULT_CFL: f64 = 0.2;
 
 /// Solver settings that hold for the whole run.
 #[derive(Debug, Clone, PartialEq)]

@@ -24,11 +24,11 @@ struct Rate {
     liquefied: [f64; 2],
 }
 
-/// The rates of [`Rate`] as measured (BENCHMARKS.md, "Results").
+/// The rates of [`Rate`] as measured (BENCHMARKS.md, "Issue 16").
 const RATE: Rate = Rate {
-    dry: [853.0, 465.0],
-    saturated: [1048.0, 579.0],
-    liquefied: [1048.0, 579.0],
+    dry: [925.0, 542.0],
+    saturated: [1094.0, 652.0],
+    liquefied: [1296.0, 732.0],
 };
 
 /// `geosph check CASE`: loads and builds the case, evaluates its first step and prints the

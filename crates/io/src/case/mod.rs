@@ -161,7 +161,7 @@ pub enum InitialStressSpec {
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Solver {
-    /// Courant number C_CFL of theory.md eq. 27 (0.4 default; 0.001–0.5 accepted).
+    /// Courant number C_CFL of theory.md eq. 27 (0.2 default; 0.001–0.5 accepted).
     #[serde(default = "default_cfl")]
     pub cfl: f64,
     /// A fixed time step, s, overriding the CFL estimate (for experts; unstable if too large).

@@ -35,6 +35,11 @@ pub struct Progress {
     last_fraction: f64,
     /// Step counter at the first view (a resumed run starts past zero).
     first_step: Option<u64>,
+    /// Duration and step mode of each stage.
+    stages: Vec<(f64, geosph_sph::stage::PorePressure)>,
+    /// The stage being timed: its index, the wall clock and the step counter at its first view,
+    /// and the steps the later stages will take at the time steps of its first view.
+    timed: Option<(usize, Instant, u64, f64)>,
 }
 
 const TICKS: u64 = 10_000;
@@ -65,6 +70,11 @@ impl Progress {
             last_line: Instant::now(),
             last_fraction: 0.0,
             first_step: None,
+            stages: stages
+                .iter()
+                .map(|s| (s.duration, s.mode().pore_pressure))
+                .collect(),
+            timed: None,
         }
     }
 
@@ -161,6 +171,42 @@ pub fn equilibrium_report(model: &Model, stage: &Stage, report: &StageReport) ->
     out
 }
 
+impl Progress {
+    /// Remaining wall time: the steps left in this stage and in the later ones (at the time
+    /// steps the model allows them now: the skeleton's step for a geostatic stage, the
+    /// undrained one for the shaking) at the wall time per step measured in this stage. Before
+    /// 50 steps of a stage have been timed, the run's average over simulated time.
+    fn eta(&mut self, view: &StepView<'_>, fraction: f64, elapsed: f64) -> f64 {
+        let index = view.stage_index;
+        if self.timed.is_none_or(|t| t.0 != index) {
+            let later: f64 = self.stages[index + 1..]
+                .iter()
+                .map(|&(duration, pore_pressure)| {
+                    let limits = view.model.time_step_limits_for(pore_pressure);
+                    let dt = limits.cfl.min(limits.diffusion).min(limits.boundary);
+                    if pore_pressure == self.stages[index].1 || !dt.is_finite() {
+                        duration / view.dt
+                    } else {
+                        duration / dt
+                    }
+                })
+                .sum();
+            self.timed = Some((index, Instant::now(), view.step, later));
+        }
+        let (_, since, step0, later) = self.timed.unwrap_or((index, Instant::now(), 0, 0.0));
+        let steps = view.step.saturating_sub(step0);
+        if steps >= 50 {
+            let per_step = since.elapsed().as_secs_f64() / steps as f64;
+            let left = (self.stages[index].0 - view.stage_time).max(0.0) / view.dt;
+            (left + later) * per_step
+        } else if fraction > 0.0 {
+            elapsed * (1.0 - fraction) / fraction
+        } else {
+            f64::INFINITY
+        }
+    }
+}
+
 impl Observer for Progress {
     fn observe(&mut self, view: &StepView<'_>) -> Result<(), ObserverError> {
         if self.quiet {
@@ -175,11 +221,7 @@ impl Observer for Progress {
         let elapsed = self.start.elapsed().as_secs_f64();
         let first = *self.first_step.get_or_insert(view.step);
         let rate = (view.step - first) as f64 / elapsed.max(1e-9);
-        let eta = if fraction > 0.0 {
-            elapsed * (1.0 - fraction) / fraction
-        } else {
-            f64::INFINITY
-        };
+        let eta = self.eta(view, fraction, elapsed);
         let msg = format!(
             "stage `{}` t = {:.3} s, step {}, dt {:.2e} s, {:.0} steps/s, ETA {} (at most)",
             view.stage.name,
