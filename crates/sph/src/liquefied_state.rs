@@ -64,6 +64,19 @@ fn is_sand(name: &str) -> bool {
     name.starts_with("sanisand")
 }
 
+/// The key of a starting point: its material and its stress, bit for bit.
+fn state_key(material: u16, s: Sym3) -> (u16, [u64; 4]) {
+    (
+        material,
+        [
+            s.xx.to_bits(),
+            s.yy.to_bits(),
+            s.zz.to_bits(),
+            s.xy.to_bits(),
+        ],
+    )
+}
+
 /// Drives every saturated sand particle of `model` (its real particles) through undrained cyclic
 /// simple shear (see the module), stopping at zero shear strain once its mean effective stress
 /// is `target_ratio` of the initial one, and raises its pore pressure by the drop of the mean
@@ -88,15 +101,7 @@ pub fn liquefy(
             continue;
         }
         let s = p.stress[i];
-        let key = (
-            p.material[i],
-            [
-                s.xx.to_bits(),
-                s.yy.to_bits(),
-                s.zz.to_bits(),
-                s.xy.to_bits(),
-            ],
-        );
+        let key = state_key(p.material[i], s);
         first.entry(key).or_insert(i);
         driven.push(i);
     }
@@ -143,15 +148,7 @@ pub fn liquefy(
     };
     for &i in &driven {
         let s = p.stress[i];
-        let key = (
-            p.material[i],
-            [
-                s.xx.to_bits(),
-                s.yy.to_bits(),
-                s.zz.to_bits(),
-                s.xy.to_bits(),
-            ],
-        );
+        let key = state_key(p.material[i], s);
         let (stress, state, drop, reached) = &by_key[&key];
         let p0 = -s.mean();
         p.stress[i] = sign::from_model(*stress);

@@ -50,9 +50,10 @@ fn column_follows_the_layer_response_over_a_whole_record() {
         "whole record: rms difference {:.2} % of the analytic; checkerboard content: velocity {cv:.2e}, shear stress {ct:.2e}",
         100.0 * rms
     );
-    // The 5 % rms over the whole record (measured 2.92 %; 5.02 % with the base's first
-    // form, whose dummies all carried the base line's stress; what remains is mostly the
-    // dispersion of the record's shortest waves, 10-20 Hz at 20-40 particles per wavelength).
+    // The 5 % rms over the whole record (measured 2.93 %, 2.92 % before the dashpot
+    // limit of theory.md 4.2; 5.02 % with the base's first form, whose dummies all carried the
+    // base line's stress; what remains is mostly the dispersion of the record's shortest
+    // waves, 10-20 Hz at 20-40 particles per wavelength).
     assert!(rms < 0.05, "{rms}");
     // The bound on the alternating part of the fields, 1e-3 of their energy
     // (measured: velocity 6.9e-6, shear stress 3.6e-4; with the optional stress diffusion as well
@@ -88,9 +89,10 @@ fn transfer_function_peaks_with_the_mode_control() {
         let (f, peak) = largest(&freqs, &tf, fn_ - 0.4, fn_ + 0.4);
         println!("f{} = {f:.3} Hz ({fn_}), |H| = {peak:.3} ({amp:.3})", n + 1);
         // The 1 % on the resonance frequencies, within the 0.005 Hz frequency grid
-        // (measured 0.0 and -0.13 %), and its 3 % on the peaks: 4.877 and 4.824 against 4.889
-        // (-0.2 %, -1.3 %; -4.4 % and -7.8 % with the base's first form, whose dummies all
-        // carried the base line's stress and fed the alternating mode, theory.md 6.4).
+        // (measured 0.0 and -0.13 %), and its 3 % on the peaks: 4.874 and 4.824 against 4.889
+        // (-0.3 %, -1.3 %; 4.877 for the first before the dashpot limit of theory.md 4.2; -4.4 %
+        // and -7.8 % with the base's first form, whose dummies all carried the base line's
+        // stress and fed the alternating mode, theory.md 6.4).
         assert!((f / fn_ - 1.0).abs() < 0.01, "{f}");
         assert!((peak / amp - 1.0).abs() < 0.03, "{peak}");
     }
@@ -109,8 +111,8 @@ fn matched_column_keeps_no_energy_after_the_pulse() {
         "energy left after the pulse: {:.2e} of the peak",
         late / peak
     );
-    // The 1e-4 (measured 2.7e-7; 4.6e-4 with the base's first form, 3e-4 with the
-    // viscosity 0.1 and no diffusion).
+    // The 1e-4 (measured 2.6e-7, 2.7e-7 before the dashpot limit; 4.6e-4 with the
+    // base's first form, 3e-4 with the viscosity 0.1 and no diffusion).
     assert!(late / peak < 1e-4, "{}", late / peak);
 }
 

@@ -193,7 +193,9 @@ impl Progress {
                 .sum();
             self.timed = Some((index, Instant::now(), view.step, later));
         }
-        let (_, since, step0, later) = self.timed.unwrap_or((index, Instant::now(), 0, 0.0));
+        let Some((_, since, step0, later)) = self.timed else {
+            return f64::INFINITY;
+        };
         let steps = view.step.saturating_sub(step0);
         if steps >= 50 {
             let per_step = since.elapsed().as_secs_f64() / steps as f64;
