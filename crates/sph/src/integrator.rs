@@ -40,6 +40,13 @@ pub struct TimeStepLimits {
     pub boundary: f64,
 }
 
+impl TimeStepLimits {
+    /// The step these limits allow, s: the smallest of the three.
+    pub fn step(&self) -> f64 {
+        self.cfl.min(self.diffusion).min(self.boundary)
+    }
+}
+
 /// Adds the time since `*t` to `acc` and restarts `*t`.
 #[inline]
 fn lap(t: &mut Instant, acc: &mut f64) {
@@ -275,8 +282,7 @@ impl Model {
         if let Some(dt) = self.settings.fixed_time_step {
             return dt;
         }
-        let limits = self.time_step_limits_for(pore_pressure);
-        limits.cfl.min(limits.diffusion).min(limits.boundary)
+        self.time_step_limits_for(pore_pressure).step()
     }
 
     /// The two limits of eq. 27 at the current evaluation for a shaking step: the CFL limit

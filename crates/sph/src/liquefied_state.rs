@@ -11,9 +11,10 @@
 //! the model is not at equilibrium when it starts. It is a workload, not an initial condition for
 //! a study.
 //!
-//! Undrained means isochoric here (`Δε_xx = Δε_yy = Δε_zz = 0`, shear only): the water is about
-//! twenty times stiffer than the liquefiable sand's skeleton, so the volume change it allows is
-//! negligible for the state reached.
+//! Undrained means isochoric here (`Δε_xx = Δε_yy = Δε_zz = 0`, shear only): the water is about a
+//! hundred times stiffer than the liquefiable sand's skeleton (`K_w/n` = 2.2 GPa against a bulk
+//! modulus of about 18 MPa at p' = 50 kPa from the seed's G0 = 125, e = 0.81, ν = 0.05), so the
+//! volume change it allows is negligible for the state reached.
 
 use crate::model::Model;
 use crate::particles::Hydraulic;
@@ -59,8 +60,8 @@ pub struct LiquefactionReport {
     pub mean_ratio: f64,
 }
 
-/// The models that liquefy: the sand models of geosph.
-fn is_sand(name: &str) -> bool {
+/// True for the models that liquefy, the sand models of geosph, by their case-file name.
+pub fn is_sand(name: &str) -> bool {
     name.starts_with("sanisand")
 }
 

@@ -50,13 +50,12 @@ fn the_shaking_step_of_a_soft_layer_on_a_stiff_half_space_is_the_dashpot_limit()
     // 0.5 · 1800 · 0.25 / (2200 · 692.8) s.
     assert!((limit - DASHPOT_NUMBER * 450.0 / (2200.0 * 400.0 * 3f64.sqrt())).abs() < 1e-12);
     let reports = shake(None).unwrap();
-    let (lo, hi) = reports[0].time_step_range;
+    let hi = reports[0].time_step_range.1;
     // The CFL step at the default Courant number is 0.2 · 0.3 / 186.9 = 3.2e-4 s, 2.2 times
     // the dashpot limit (1.48e-4 s): the limit sets every step (the last one is shortened to
     // end the stage). The limit follows the bottom row's density, which the pulse changes by
     // its strain (about 1e-8 here): 1e-6 relative.
     assert!((hi - limit).abs() < 1e-6 * limit, "{hi} {limit}");
-    assert!(lo <= hi);
     assert!(reports[0].max_speed < 0.1, "{}", reports[0].max_speed);
 }
 

@@ -59,7 +59,7 @@ pub fn check(case: &Path, force: bool) -> Result<(), Failure> {
     let held = sim.model().time_step_limits_for(PorePressure::Hold);
     let dt_held = match plan.model.settings.fixed_time_step {
         Some(fixed) => fixed,
-        None => held.cfl.min(held.diffusion),
+        None => held.step(),
     };
     // The compliant base's dashpots limit the step once the shaking has switched them on.
     let dt_base = dashpot_limit(&plan, &sim);
@@ -92,7 +92,7 @@ pub fn check(case: &Path, force: bool) -> Result<(), Failure> {
     let saturated = materials.iter().any(|m| m.saturated.is_some());
     let sand = materials
         .iter()
-        .any(|m| m.saturated.is_some() && m.model.name().starts_with("sanisand"));
+        .any(|m| m.saturated.is_some() && geosph_sph::liquefied_state::is_sand(m.model.name()));
     outln!(
         "{}",
         run_time(

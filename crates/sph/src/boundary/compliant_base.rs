@@ -91,7 +91,7 @@ impl CompliantBase {
 }
 
 /// The dashpot number `C_b` of the compliant base's time-step limit
-/// `Δt ≤ C_b ρ Δx / (ρ_r C_p)` (theory.md 4.2): the dashpots act on the bottom row through the
+/// `Δt ≤ C_b ρ Δx / (ρ_r max(C_p, C_s))` (theory.md 4.2): the dashpots act on the bottom row through the
 /// predicted velocity of step 1 of 4.1, an explicit damping that is stable only while it takes
 /// out less than about the whole velocity of that row in one step.
 pub const DASHPOT_NUMBER: f64 = 0.5;

@@ -182,12 +182,10 @@ impl Progress {
             let later: f64 = self.stages[index + 1..]
                 .iter()
                 .map(|&(duration, pore_pressure)| {
-                    let limits = view.model.time_step_limits_for(pore_pressure);
-                    let dt = limits.cfl.min(limits.diffusion).min(limits.boundary);
-                    if pore_pressure == self.stages[index].1 || !dt.is_finite() {
+                    if pore_pressure == self.stages[index].1 {
                         duration / view.dt
                     } else {
-                        duration / dt
+                        duration / view.model.time_step_limits_for(pore_pressure).step()
                     }
                 })
                 .sum();
